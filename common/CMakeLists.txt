@@ -1,0 +1,30 @@
+# lpz_common: the shared layer (vendor-neutral DDS, topics, configuration, logging setup).
+configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+# lpz_config: YAML reading with file:line:key errors; the pure cores use only this.
+add_library(lpz_config STATIC src/config.cpp)
+target_include_directories(lpz_config PUBLIC include)
+target_link_libraries(lpz_config PUBLIC yaml-cpp)
+lpz_warnings(lpz_config)
+
+add_library(lpz_common STATIC
+  src/topics.cpp
+  src/network.cpp
+  src/participant.cpp
+  src/node.cpp
+  src/dds/fastdds_participant.cpp
+  src/dds/cyclone_participant.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+target_include_directories(lpz_common PUBLIC include)
+target_link_libraries(lpz_common
+  PUBLIC lpz_config spdlog::spdlog Threads::Threads
+  PRIVATE lpz_idl_fastdds lpz_idl_cyclone)
+lpz_warnings(lpz_common)
+
+add_executable(lpz_common_test
+  test/config_test.cpp
+  test/network_test.cpp
+  test/participant_test.cpp)
+target_link_libraries(lpz_common_test PRIVATE lpz_common GTest::gtest_main)
+lpz_warnings(lpz_common_test)
+include(GoogleTest)
+gtest_discover_tests(lpz_common_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit")

@@ -1,0 +1,195 @@
+// The vendor-neutral DDS layer: a Participant makes typed Writers and Readers
+// of the plain topic types in lpz/topics.hpp. Exactly two files know a vendor:
+// common/src/dds/fastdds_participant.cpp and common/src/dds/cyclone_participant.cpp.
+//
+//   auto p = lpz::dds::Participant::create(Vendor::cyclone, domain, NetworkProfile::local(), "sim");
+//   auto w = p->create_writer<lpz::SensorFrame>(lpz::topic::sensors("sc0"), lpz::qos::frames());
+//   w.write(frame);
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <string>
+#include <vector>
+
+#include "lpz/dds/network.hpp"
+#include "lpz/dds/qos.hpp"
+#include "lpz/topics.hpp"
+
+namespace lpz::dds {
+
+// One id per topic type; adapters switch on it to pick the generated type.
+enum class TypeId {
+  robot_description,
+  sensor_frame,
+  motor_frame,
+  internals_description,
+  internals_frame,
+  parameter_state,
+  parameter_request,
+  parameter_reply,
+  parameter_change,
+  sim_command,
+  node_status,
+  attach_request,
+  drive_status,
+  event,
+};
+
+template <class T> struct TypeIdOf;
+#define LPZ_DDS_TYPE_ID(Type, id) \
+  template <> struct TypeIdOf<Type> { static constexpr TypeId value = TypeId::id; }
+LPZ_DDS_TYPE_ID(RobotDescription, robot_description);
+LPZ_DDS_TYPE_ID(SensorFrame, sensor_frame);
+LPZ_DDS_TYPE_ID(MotorFrame, motor_frame);
+LPZ_DDS_TYPE_ID(InternalsDescription, internals_description);
+LPZ_DDS_TYPE_ID(InternalsFrame, internals_frame);
+LPZ_DDS_TYPE_ID(ParameterState, parameter_state);
+LPZ_DDS_TYPE_ID(ParameterRequest, parameter_request);
+LPZ_DDS_TYPE_ID(ParameterReply, parameter_reply);
+LPZ_DDS_TYPE_ID(ParameterChange, parameter_change);
+LPZ_DDS_TYPE_ID(SimCommand, sim_command);
+LPZ_DDS_TYPE_ID(NodeStatus, node_status);
+LPZ_DDS_TYPE_ID(AttachRequest, attach_request);
+LPZ_DDS_TYPE_ID(DriveStatus, drive_status);
+LPZ_DDS_TYPE_ID(Event, event);
+#undef LPZ_DDS_TYPE_ID
+
+// A wake-up rung by the middleware when a reader has news (data, or a change
+// in the writers it sees). Several readers may share one Signal, so one thread
+// can wait for any of them (what a DDS WaitSet does, without vendor code).
+class Signal {
+ public:
+  void notify();
+  // Waits until notify() was called since the last wait returned true, or
+  // until the timeout. Returns true if notified.
+  bool wait(std::chrono::nanoseconds timeout);
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  uint64_t generation_ = 0;
+  uint64_t seen_ = 0;
+};
+
+namespace detail {
+// Type-erased endpoints implemented by the adapters. `sample` points to the
+// plain type that matches the endpoint's TypeId.
+class AnyWriter {
+ public:
+  virtual ~AnyWriter() = default;
+  virtual void write(const void* sample) = 0;
+  virtual int matched_readers() const = 0;
+};
+
+class AnyReader {
+ public:
+  virtual ~AnyReader() = default;
+  // Appends up to `max` samples (0: all available) to the std::vector<T>
+  // behind `out`; returns how many were appended.
+  virtual std::size_t take(void* out, std::size_t max) = 0;
+  virtual int matched_writers() const = 0;
+  // Writers currently alive per their liveliness lease.
+  virtual int alive_writers() const = 0;
+};
+}  // namespace detail
+
+template <class T>
+class Writer {
+ public:
+  Writer() = default;
+  explicit Writer(std::unique_ptr<detail::AnyWriter> impl) : impl_(std::move(impl)) {}
+  void write(const T& sample) { impl_->write(&sample); }
+  int matched_readers() const { return impl_->matched_readers(); }
+  // Waits until at least `count` readers are matched; returns false on timeout.
+  bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
+  explicit operator bool() const { return impl_ != nullptr; }
+
+ private:
+  std::unique_ptr<detail::AnyWriter> impl_;
+};
+
+template <class T>
+class Reader {
+ public:
+  Reader() = default;
+  Reader(std::unique_ptr<detail::AnyReader> impl, std::shared_ptr<Signal> signal)
+      : impl_(std::move(impl)), signal_(std::move(signal)) {}
+
+  // Appends what is available (up to max, 0 = all) to `out`.
+  std::size_t take(std::vector<T>& out, std::size_t max = 0) { return impl_->take(&out, max); }
+  std::vector<T> take() {
+    std::vector<T> out;
+    take(out);
+    return out;
+  }
+  // Waits for news on this reader's signal (shared signals wake for any reader).
+  bool wait(std::chrono::nanoseconds timeout) { return signal_->wait(timeout); }
+  int matched_writers() const { return impl_->matched_writers(); }
+  int alive_writers() const { return impl_->alive_writers(); }
+  const std::shared_ptr<Signal>& signal() const { return signal_; }
+  explicit operator bool() const { return impl_ != nullptr; }
+
+ private:
+  std::unique_ptr<detail::AnyReader> impl_;
+  std::shared_ptr<Signal> signal_;
+};
+
+class Participant {
+ public:
+  // Creates a participant of `vendor` in `domain` (0..232) confined to
+  // `network`. `name` identifies the process in vendor tools.
+  // Throws std::runtime_error with the vendor's reason if that fails.
+  static std::unique_ptr<Participant> create(Vendor vendor, int domain,
+                                             NetworkProfile network, const std::string& name);
+  virtual ~Participant() = default;
+
+  virtual Vendor vendor() const = 0;
+  int domain() const { return domain_; }
+
+  template <class T>
+  Writer<T> create_writer(const std::string& topic, const Qos& qos) {
+    return Writer<T>(make_writer(TypeIdOf<T>::value, topic, qos));
+  }
+  // `signal`: share one to wait on several readers at once; null: a new one.
+  template <class T>
+  Reader<T> create_reader(const std::string& topic, const Qos& qos,
+                          std::shared_ptr<Signal> signal = nullptr) {
+    if (!signal) signal = std::make_shared<Signal>();
+    return Reader<T>(make_reader(TypeIdOf<T>::value, topic, qos, signal), signal);
+  }
+
+ protected:
+  explicit Participant(int domain) : domain_(domain) {}
+  virtual std::unique_ptr<detail::AnyWriter> make_writer(TypeId type, const std::string& topic,
+                                                         const Qos& qos) = 0;
+  virtual std::unique_ptr<detail::AnyReader> make_reader(TypeId type, const std::string& topic,
+                                                         const Qos& qos,
+                                                         std::shared_ptr<Signal> signal) = 0;
+
+ private:
+  int domain_;
+};
+
+// Adapters (one per vendor); use Participant::create instead.
+std::unique_ptr<Participant> create_fastdds_participant(int domain, const NetworkProfile& network,
+                                                        const std::string& name);
+std::unique_ptr<Participant> create_cyclone_participant(int domain, const NetworkProfile& network,
+                                                        const std::string& name);
+
+template <class T>
+bool Writer<T>::wait_for_readers(int count, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (matched_readers() < count) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+}  // namespace lpz::dds

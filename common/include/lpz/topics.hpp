@@ -1,0 +1,195 @@
+// Plain C++ mirrors of the IDL types in idl/lpzdds.idl, the topic names and
+// the QoS of every topic. Code above the DDS adapters sees only these types;
+// each adapter converts them to its vendor's generated types once per type.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lpz/dds/qos.hpp"
+
+namespace lpz {
+
+// Keys are limited to 11 characters so that they serialize into 16 bytes
+// (see idl/lpzdds.idl for why that matters for Fast DDS <-> Cyclone interop).
+inline constexpr std::size_t kMaxIdLength = 11;
+
+// Throws std::invalid_argument naming `what` when `id` is empty, too long or
+// holds characters other than [A-Za-z0-9_-].
+void validate_id(std::string_view id, std::string_view what);
+
+struct RobotDescription {
+  std::string robot_id;
+  std::string kind;
+  std::string sim_id;
+  std::string world;
+  std::vector<std::string> sensor_names;
+  std::vector<std::string> motor_names;
+  double step_size = 0.01;
+  uint32_t control_interval = 1;
+  bool lockstep = true;
+};
+
+struct SensorFrame {
+  std::string robot_id;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::vector<double> values;
+};
+
+struct MotorFrame {
+  std::string robot_id;
+  std::string agent_id;
+  uint64_t step = 0;
+  std::vector<double> values;
+};
+
+struct InternalsDescription {
+  std::string agent_id;
+  std::string robot_id;
+  std::string controller;
+  std::vector<std::string> names;
+  uint32_t interval = 1;
+};
+
+struct InternalsFrame {
+  std::string agent_id;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::vector<double> values;
+};
+
+struct Parameter {
+  std::string name;
+  double value = 0;
+  double min_value = 0;
+  double max_value = 0;
+  std::string help;
+};
+
+struct ParameterState {
+  std::string owner_id;
+  uint64_t step = 0;
+  std::vector<Parameter> parameters;
+};
+
+enum class ParameterOp : int32_t { list, get, set, store_state, load_state };
+
+struct ParameterRequest {
+  std::string target_id;
+  std::string requester_id;
+  uint32_t request_seq = 0;
+  ParameterOp op = ParameterOp::list;
+  std::string name;
+  double value = 0;
+  std::string path;
+};
+
+struct ParameterReply {
+  std::string target_id;
+  std::string requester_id;
+  uint32_t request_seq = 0;
+  bool ok = false;
+  std::string message;
+  std::vector<Parameter> parameters;
+};
+
+struct ParameterChange {
+  std::string owner_id;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::string name;
+  double old_value = 0;
+  double new_value = 0;
+  std::string changed_by;
+};
+
+enum class SimCommandKind : int32_t { pause, resume, step, reset, set_speed, quit };
+
+struct SimCommand {
+  std::string sim_id;
+  std::string sender_id;
+  uint32_t seq = 0;
+  SimCommandKind kind = SimCommandKind::pause;
+  double value = 0;
+};
+
+enum class NodeRole : int32_t { sim, agent, logger, bridge, tool };
+enum class NodeState : int32_t { starting, running, paused, stopped };
+
+struct NodeStatus {
+  std::string node_id;
+  NodeRole role = NodeRole::tool;
+  NodeState state = NodeState::starting;
+  std::string vendor;
+  std::string host;
+  int32_t pid = 0;
+  std::string version;
+  std::string robot_id;
+  uint64_t step = 0;
+  double rate_hz = 0;
+  std::string detail;
+};
+
+struct AttachRequest {
+  std::string agent_id;
+  std::string robot_id;    // empty: any robot (of robot_kind, if given)
+  std::string robot_kind;  // empty: any kind
+  bool take_over = false;
+  bool detach = false;
+};
+
+enum class DriveState : int32_t { free, driven };
+
+struct DriveStatus {
+  std::string robot_id;
+  std::string agent_id;
+  std::string sim_id;
+  DriveState state = DriveState::free;
+  uint64_t step = 0;  // the step from which this holds
+  std::string message;
+};
+
+struct Event {
+  std::string source_id;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::string kind;
+  std::string text;
+};
+
+const char* to_string(NodeRole role);
+const char* to_string(NodeState state);
+
+// Topic names. Descriptions and status live on one keyed topic each; the
+// per-step data of a robot or agent has a topic of its own, so that a reader
+// only receives the robot it asked for (matters with 50 robots in a world).
+namespace topic {
+inline constexpr const char* kRobots = "lpz/robots";
+inline constexpr const char* kAgents = "lpz/agents";
+inline constexpr const char* kNodes = "lpz/nodes";
+inline constexpr const char* kAttach = "lpz/attach";
+inline constexpr const char* kDrive = "lpz/drive";
+inline constexpr const char* kParameters = "lpz/parameters";
+inline constexpr const char* kParameterRequests = "lpz/parameter_requests";
+inline constexpr const char* kParameterReplies = "lpz/parameter_replies";
+inline constexpr const char* kParameterChanges = "lpz/parameter_changes";
+inline constexpr const char* kSimCommands = "lpz/sim_commands";
+inline constexpr const char* kEvents = "lpz/events";
+std::string sensors(std::string_view robot_id);    // "lpz/robot/<id>/sensors"
+std::string motors(std::string_view robot_id);     // "lpz/robot/<id>/motors"
+std::string internals(std::string_view agent_id);  // "lpz/agent/<id>/internals"
+}  // namespace topic
+
+// The QoS each topic uses, in one place so every process agrees.
+namespace qos {
+dds::Qos description();  // reliable, transient local, keep last 1 per instance
+dds::Qos frames();       // reliable, volatile, keep last 256
+dds::Qos status();       // reliable, transient local, keep last 1, liveliness
+dds::Qos commands();     // reliable, volatile, keep all
+dds::Qos events();       // reliable, transient local, keep last 1000
+}  // namespace qos
+
+}  // namespace lpz
