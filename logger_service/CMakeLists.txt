@@ -1,1 +1,29 @@
-# logger_service
+# logger_service: a pure core (the SQLite store, exports; no DDS) and, around
+# it, the DDS shell written in main.cpp / service.cpp.
+
+# --- lpz_logstore: the store (schema, batching, gap counting) and exports.
+add_library(lpz_logstore STATIC
+  core/src/sqlite.cpp
+  core/src/schema.cpp
+  core/src/store.cpp)
+target_include_directories(lpz_logstore PUBLIC core/include PRIVATE core/src)
+target_link_libraries(lpz_logstore PUBLIC SQLite::SQLite3)
+lpz_warnings(lpz_logstore)
+
+# --- Unit tests of the core.
+add_executable(lpz_logstore_test
+  core/test/store_test.cpp
+  core/test/sequence_test.cpp
+  core/test/crash_test.cpp)
+target_include_directories(lpz_logstore_test PRIVATE core/src)
+target_link_libraries(lpz_logstore_test PRIVATE lpz_logstore GTest::gtest_main)
+lpz_warnings(lpz_logstore_test)
+include(GoogleTest)
+gtest_discover_tests(lpz_logstore_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit")
+
+# --- The DDS shell (written by the lead). Built once its sources exist.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_executable(logger_service main.cpp service.cpp)
+  target_link_libraries(logger_service PRIVATE lpz_logstore lpz_common CLI11::CLI11)
+  lpz_warnings(logger_service)
+endif()

@@ -1,0 +1,118 @@
+// The logger's store: run metadata, frame sources and their samples, events
+// and parameter changes in one SQLite database (schema: docs/logging.md).
+// Knows nothing of DDS; the logger shell, the tests and the benchmark drive it
+// in-process. All methods are thread-safe (one internal mutex), so DDS
+// listener threads may append while a timer thread calls flush().
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lpz::log {
+
+struct RunMetadata {
+  std::string name;
+  std::string config_yaml;  // the configuration files as given
+  std::string config_path;
+  std::string seed;
+  std::string vendor;
+  std::string version;
+  std::string git_revision;
+  std::string host;
+  std::string started_at;  // ISO 8601 UTC, e.g. 2026-12-13T16:21:08Z
+};
+
+// Optional facts about a source; the defaults fit sensors and motors.
+struct SourceOptions {
+  // Steps between two frames (internals recorded every k-th step: k).
+  // Gaps are counted against this stride.
+  uint32_t step_interval = 1;
+  // For internals and motors: the robot the agent drives, so the
+  // guilogger export can join an agent's x, y and internals.
+  std::string robot;
+};
+
+// Counters of one source since add_source (this process's view).
+struct SourceStats {
+  uint64_t received = 0;    // frames stored
+  uint64_t gaps = 0;        // missing frames (skipped step numbers / interval)
+  uint64_t duplicates = 0;  // frames repeating the last step: dropped
+  uint64_t restarts = 0;    // step went backwards (e.g. simulation reset): stored
+  uint64_t malformed = 0;   // value count differed from the channel count: stored padded/truncated
+  uint64_t first_step = 0;
+  uint64_t last_step = 0;
+  // What the source should have delivered from its first received frame on.
+  uint64_t expected() const { return received + gaps; }
+  bool lossless() const { return gaps == 0 && malformed == 0; }
+};
+
+class Store {
+ public:
+  // Opens or creates the database at `path` (schema created if new, WAL
+  // mode). Throws std::runtime_error naming the file if it is locked by
+  // another writer, corrupt, or not a database.
+  static Store open(const std::string& path);
+
+  Store(Store&&) noexcept;
+  Store& operator=(Store&&) noexcept;
+  ~Store();  // flushes
+
+  int64_t begin_run(const RunMetadata& meta);
+
+  // A source is one stream of frames: kind "sensors" | "motors" | "internals",
+  // name = robot or agent id, channel names in order. Adding the same
+  // (run, kind, name, channels) again returns the existing source.
+  int64_t add_source(int64_t run, const std::string& kind, const std::string& name,
+                     const std::vector<std::string>& channels, const SourceOptions& options = {});
+
+  // Buffered in the open transaction; committed by flush(), or automatically
+  // after kAutoCommitRows rows or kAutoCommitSeconds. `n` should equal the
+  // channel count (otherwise padded with NULL / truncated, counted malformed).
+  void append(int64_t source, uint64_t step, double sim_time, const double* values, std::size_t n);
+  void append(int64_t source, uint64_t step, double sim_time, const std::vector<double>& values) {
+    append(source, step, sim_time, values.data(), values.size());
+  }
+
+  void add_event(int64_t run, const std::string& source, uint64_t step, double sim_time,
+                 const std::string& kind, const std::string& text);
+  void add_parameter_change(int64_t run, const std::string& owner, uint64_t step, double sim_time,
+                            const std::string& name, double old_value, double new_value,
+                            const std::string& changed_by);
+  // A snapshot of an owner's parameters (e.g. from ParameterState); the
+  // guilogger export dumps the first one of each owner in its header.
+  struct Parameter {
+    std::string name;
+    double value = 0, min_value = 0, max_value = 0;
+    std::string help;
+  };
+  void add_parameters(int64_t run, const std::string& owner, uint64_t step,
+                      const std::vector<Parameter>& parameters);
+
+  // Commits the current batch (one transaction) and the counters of every
+  // source. Cheap when nothing is pending.
+  void flush();
+  void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json);
+
+  SourceStats stats(int64_t source) const;
+  // Frames waiting in the open transaction (lost on kill -9).
+  std::size_t pending_rows() const;
+
+  static constexpr std::size_t kAutoCommitRows = 20000;
+  static constexpr double kAutoCommitSeconds = 0.5;
+
+ private:
+  class Impl;
+  explicit Store(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The schema version stored in PRAGMA user_version.
+inline constexpr int kSchemaVersion = 1;
+// SQLite's column limit is 2000: a source table holds step, sim_time and at
+// most this many channels; further channels go to continuation tables.
+inline constexpr std::size_t kMaxChannelsPerTable = 1998;
+
+}  // namespace lpz::log

@@ -1,0 +1,404 @@
+#include "lpz/log/store.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "schema.hpp"
+#include "sequence.hpp"
+#include "sqlite.hpp"
+
+namespace lpz::log {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// One of the tables holding a source's channels [first, first + count).
+struct TablePart {
+  std::string table;
+  std::size_t first = 0;
+  std::size_t count = 0;
+  sql::Statement insert;
+};
+
+struct Source {
+  int64_t run = 0;
+  std::string kind, name;
+  std::vector<std::string> channels;
+  std::vector<TablePart> parts;
+  SequenceTracker sequence;
+  bool counters_dirty = false;
+};
+
+std::string insert_sql(const std::string& table, const std::vector<std::string>& columns,
+                       std::size_t first, std::size_t count, bool explicit_rowid) {
+  std::string names = explicit_rowid ? "rowid, step, sim_time" : "step, sim_time";
+  std::string marks = explicit_rowid ? "?, ?, ?" : "?, ?";
+  for (std::size_t i = first; i < first + count; ++i) {
+    names += ", " + sql::quote(columns[i]);
+    marks += ", ?";
+  }
+  return "INSERT INTO " + sql::quote(table) + "(" + names + ") VALUES(" + marks + ")";
+}
+
+std::string create_sql(const std::string& table, const std::vector<std::string>& columns,
+                       std::size_t first, std::size_t count) {
+  std::string sql = "CREATE TABLE " + sql::quote(table) +
+                    "(step INTEGER NOT NULL, sim_time REAL NOT NULL";
+  for (std::size_t i = first; i < first + count; ++i) sql += ", " + sql::quote(columns[i]) + " REAL";
+  return sql + ")";
+}
+
+}  // namespace
+
+class Store::Impl {
+ public:
+  explicit Impl(sql::Database database) : db_(std::move(database)) {}
+
+  ~Impl() {
+    try {
+      flush();
+    } catch (...) {
+      // A destructor must not throw; the data of the open batch is lost
+      // exactly as on a crash.
+    }
+  }
+
+  int64_t begin_run(const RunMetadata& meta) {
+    std::lock_guard lock(mutex_);
+    auto insert = db_.prepare(
+        "INSERT INTO runs(name, config_yaml, config_path, seed, vendor, version, git_revision, "
+        "host, started_at) VALUES(?,?,?,?,?,?,?,?,?)");
+    insert.bind(1, meta.name).bind(2, meta.config_yaml).bind(3, meta.config_path);
+    insert.bind(4, meta.seed).bind(5, meta.vendor).bind(6, meta.version);
+    insert.bind(7, meta.git_revision).bind(8, meta.host).bind(9, meta.started_at);
+    return write_now(insert);
+  }
+
+  int64_t add_source(int64_t run, const std::string& kind, const std::string& name,
+                     const std::vector<std::string>& channels, const SourceOptions& options) {
+    std::lock_guard lock(mutex_);
+    for (const auto& [id, source] : sources_) {
+      if (source.run == run && source.kind == kind && source.name == name &&
+          source.channels == channels) {
+        return id;
+      }
+    }
+    if (kind.empty() || name.empty()) throw std::invalid_argument("add_source: empty kind or name");
+    commit();  // the new tables should be visible to readers at once
+    begin();
+    try {
+      const int64_t id = create_source(run, kind, name, channels, options);
+      commit();
+      return id;
+    } catch (...) {
+      rollback();
+      throw;
+    }
+  }
+
+  void append(int64_t source_id, uint64_t step, double sim_time, const double* values,
+              std::size_t n) {
+    std::lock_guard lock(mutex_);
+    auto& source = find(source_id);
+    const auto seen = source.sequence.observe(step);
+    if (seen.verdict == SequenceTracker::Verdict::duplicate) {
+      source.counters_dirty = true;
+      return;
+    }
+    begin();
+    if (n != source.channels.size()) source.sequence.count_malformed();
+    if (seen.verdict == SequenceTracker::Verdict::gap) record_gap(source_id, seen, step, sim_time);
+    int64_t rowid = 0;
+    for (auto& part : source.parts) {
+      auto& insert = part.insert;
+      int index = 1;
+      if (&part != &source.parts.front()) insert.bind(index++, rowid);
+      insert.bind(index, static_cast<int64_t>(step));
+      insert.bind(index + 1, sim_time);
+      index += 2;
+      for (std::size_t i = part.first; i < part.first + part.count; ++i, ++index) {
+        if (i < n) {
+          insert.bind(index, values[i]);
+        } else {
+          insert.bind_null(index);
+        }
+      }
+      insert.run();
+      if (&part == &source.parts.front()) rowid = db_.last_insert_rowid();
+    }
+    source.counters_dirty = true;
+    ++pending_rows_;
+    if (pending_rows_ >= kAutoCommitRows ||
+        Clock::now() - batch_started_ >= std::chrono::duration<double>(kAutoCommitSeconds)) {
+      commit();
+    }
+  }
+
+  void add_event(int64_t run, const std::string& source, uint64_t step, double sim_time,
+                 const std::string& kind, const std::string& text) {
+    std::lock_guard lock(mutex_);
+    auto insert = db_.prepare(
+        "INSERT INTO events(run_id, source, step, sim_time, kind, text) VALUES(?,?,?,?,?,?)");
+    insert.bind(1, run).bind(2, source).bind(3, static_cast<int64_t>(step)).bind(4, sim_time);
+    insert.bind(5, kind).bind(6, text);
+    write_batched(insert);
+  }
+
+  void add_parameter_change(int64_t run, const std::string& owner, uint64_t step, double sim_time,
+                            const std::string& name, double old_value, double new_value,
+                            const std::string& changed_by) {
+    std::lock_guard lock(mutex_);
+    auto insert = db_.prepare(
+        "INSERT INTO parameter_changes(run_id, owner, step, sim_time, name, old_value, new_value, "
+        "changed_by) VALUES(?,?,?,?,?,?,?,?)");
+    insert.bind(1, run).bind(2, owner).bind(3, static_cast<int64_t>(step)).bind(4, sim_time);
+    insert.bind(5, name).bind(6, old_value).bind(7, new_value).bind(8, changed_by);
+    write_batched(insert);
+  }
+
+  void add_parameters(int64_t run, const std::string& owner, uint64_t step,
+                      const std::vector<Store::Parameter>& parameters) {
+    std::lock_guard lock(mutex_);
+    auto insert = db_.prepare(
+        "INSERT INTO parameters(run_id, owner, step, name, value, min_value, max_value, help) "
+        "VALUES(?,?,?,?,?,?,?,?)");
+    begin();
+    for (const auto& p : parameters) {
+      insert.bind(1, run).bind(2, owner).bind(3, static_cast<int64_t>(step)).bind(4, p.name);
+      insert.bind(5, p.value).bind(6, p.min_value).bind(7, p.max_value).bind(8, p.help);
+      insert.run();
+    }
+    ++pending_rows_;
+  }
+
+  void flush() {
+    std::lock_guard lock(mutex_);
+    commit();
+  }
+
+  void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json) {
+    std::lock_guard lock(mutex_);
+    auto update = db_.prepare("UPDATE runs SET ended_at = ?, summary_json = ? WHERE id = ?");
+    update.bind(1, ended_at).bind(2, summary_json).bind(3, run);
+    begin();
+    update.run();
+    commit();
+  }
+
+  SourceStats stats(int64_t source) const {
+    std::lock_guard lock(mutex_);
+    return find(source).sequence.stats();
+  }
+
+  std::size_t pending_rows() const {
+    std::lock_guard lock(mutex_);
+    return pending_rows_;
+  }
+
+ private:
+  int64_t create_source(int64_t run, const std::string& kind, const std::string& name,
+                        const std::vector<std::string>& channels, const SourceOptions& options) {
+    const std::size_t part_count =
+        std::max<std::size_t>(1, (channels.size() + kMaxChannelsPerTable - 1) / kMaxChannelsPerTable);
+    const std::string base = schema::unique_table_name(db_, kind, name, run, part_count);
+    const auto columns = schema::column_names(channels);
+
+    auto insert = db_.prepare(
+        "INSERT INTO sources(run_id, kind, name, table_name, channel_count, step_interval, robot) "
+        "VALUES(?,?,?,?,?,?,?)");
+    insert.bind(1, run).bind(2, kind).bind(3, name).bind(4, base);
+    insert.bind(5, static_cast<int64_t>(channels.size()));
+    insert.bind(6, static_cast<int64_t>(options.step_interval)).bind(7, options.robot);
+    insert.run();
+    const int64_t id = db_.last_insert_rowid();
+
+    Source source{run, kind, name, channels, {}, SequenceTracker(options.step_interval), false};
+    auto add_channel = db_.prepare(
+        "INSERT INTO channels(source_id, position, name, table_name, column_name) "
+        "VALUES(?,?,?,?,?)");
+    for (std::size_t part = 1; part <= part_count; ++part) {
+      const std::size_t first = (part - 1) * kMaxChannelsPerTable;
+      const std::size_t count = std::min(kMaxChannelsPerTable, channels.size() - first);
+      const std::string table = schema::part_table_name(base, part);
+      db_.exec(create_sql(table, columns, first, count));
+      for (std::size_t i = first; i < first + count; ++i) {
+        add_channel.bind(1, id).bind(2, static_cast<int64_t>(i)).bind(3, channels[i]);
+        add_channel.bind(4, table).bind(5, columns[i]);
+        add_channel.run();
+      }
+      source.parts.push_back(
+          {table, first, count, db_.prepare(insert_sql(table, columns, first, count, part > 1))});
+    }
+    sources_.emplace(id, std::move(source));
+    return id;
+  }
+
+  void record_gap(int64_t source_id, const SequenceTracker::Observation& seen, uint64_t step,
+                  double sim_time) {
+    if (!insert_gap_) {
+      insert_gap_.emplace(db_.prepare(
+          "INSERT INTO gaps(source_id, after_step, next_step, missing, sim_time) VALUES(?,?,?,?,?)"));
+    }
+    insert_gap_->bind(1, source_id).bind(2, static_cast<int64_t>(seen.previous_step));
+    insert_gap_->bind(3, static_cast<int64_t>(step)).bind(4, static_cast<int64_t>(seen.missing));
+    insert_gap_->bind(5, sim_time);
+    insert_gap_->run();
+  }
+
+  Source& find(int64_t id) {
+    auto it = sources_.find(id);
+    if (it == sources_.end()) throw std::invalid_argument("unknown source id " + std::to_string(id));
+    return it->second;
+  }
+  const Source& find(int64_t id) const { return const_cast<Impl*>(this)->find(id); }
+
+  // Runs a single-row insert outside the batch (run rows must be visible
+  // at once) and returns its rowid.
+  int64_t write_now(sql::Statement& insert) {
+    commit();
+    begin();
+    insert.run();
+    const int64_t id = db_.last_insert_rowid();
+    commit();
+    return id;
+  }
+
+  void write_batched(sql::Statement& insert) {
+    begin();
+    insert.run();
+    ++pending_rows_;
+  }
+
+  void begin() {
+    if (in_transaction_) return;
+    db_.exec("BEGIN IMMEDIATE");
+    in_transaction_ = true;
+    batch_started_ = Clock::now();
+  }
+
+  void commit() {
+    if (!in_transaction_) return;
+    write_counters();
+    db_.exec("COMMIT");
+    in_transaction_ = false;
+    pending_rows_ = 0;
+  }
+
+  void rollback() {
+    if (!in_transaction_) return;
+    db_.exec("ROLLBACK");
+    in_transaction_ = false;
+    pending_rows_ = 0;
+  }
+
+  // The counters go with the rows they describe, in the same transaction,
+  // so after a crash the sources table matches the data tables.
+  void write_counters() {
+    for (auto& [id, source] : sources_) {
+      if (!source.counters_dirty) continue;
+      if (!update_counters_) {
+        update_counters_.emplace(db_.prepare(
+            "UPDATE sources SET received = ?, gaps = ?, duplicates = ?, restarts = ?, "
+            "malformed = ?, first_step = ?, last_step = ?, step_interval = ? WHERE id = ?"));
+      }
+      const auto& s = source.sequence.stats();
+      auto& update = *update_counters_;
+      update.bind(1, static_cast<int64_t>(s.received)).bind(2, static_cast<int64_t>(s.gaps));
+      update.bind(3, static_cast<int64_t>(s.duplicates)).bind(4, static_cast<int64_t>(s.restarts));
+      update.bind(5, static_cast<int64_t>(s.malformed)).bind(6, static_cast<int64_t>(s.first_step));
+      update.bind(7, static_cast<int64_t>(s.last_step));
+      update.bind(8, static_cast<int64_t>(source.sequence.interval())).bind(9, id);
+      update.run();
+      source.counters_dirty = false;
+    }
+  }
+
+  sql::Database db_;
+  mutable std::mutex mutex_;
+  std::unordered_map<int64_t, Source> sources_;
+  std::optional<sql::Statement> insert_gap_, update_counters_;
+  bool in_transaction_ = false;
+  std::size_t pending_rows_ = 0;
+  Clock::time_point batch_started_;
+};
+
+namespace {
+
+bool is_busy(int code) {
+  const int primary = code & 0xff;
+  return primary == SQLITE_BUSY || primary == SQLITE_LOCKED;
+}
+
+bool is_not_a_database(int code) {
+  const int primary = code & 0xff;
+  return primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT;
+}
+
+}  // namespace
+
+Store Store::open(const std::string& path) {
+  try {
+    sql::Database db(path, sql::Database::Mode::read_write_create);
+    // Short wait: a database held by another writer is an error to report,
+    // not something to hang on.
+    sqlite3_busy_timeout(db.handle(), 2000);
+    db.exec("PRAGMA journal_mode = WAL");
+    // WAL + NORMAL: a committed batch survives a killed process (not
+    // necessarily a power cut), at a fraction of FULL's fsync cost.
+    db.exec("PRAGMA synchronous = NORMAL");
+    db.exec("PRAGMA cache_size = -65536");
+    db.exec("BEGIN IMMEDIATE");
+    schema::create(db);
+    db.exec("COMMIT");
+    sqlite3_busy_timeout(db.handle(), 5000);
+    return Store(std::make_unique<Impl>(std::move(db)));
+  } catch (const sql::Error& e) {
+    if (is_busy(e.code())) {
+      throw std::runtime_error(path + ": database is locked by another process (another logger "
+                               "or an open write transaction); detail: " + e.what());
+    }
+    if (is_not_a_database(e.code())) {
+      throw std::runtime_error(path + ": not a SQLite database or corrupt; detail: " + e.what());
+    }
+    throw std::runtime_error(e.what());
+  }
+}
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+Store::~Store() = default;
+
+int64_t Store::begin_run(const RunMetadata& meta) { return impl_->begin_run(meta); }
+int64_t Store::add_source(int64_t run, const std::string& kind, const std::string& name,
+                          const std::vector<std::string>& channels, const SourceOptions& options) {
+  return impl_->add_source(run, kind, name, channels, options);
+}
+void Store::append(int64_t source, uint64_t step, double sim_time, const double* values,
+                   std::size_t n) {
+  impl_->append(source, step, sim_time, values, n);
+}
+void Store::add_event(int64_t run, const std::string& source, uint64_t step, double sim_time,
+                      const std::string& kind, const std::string& text) {
+  impl_->add_event(run, source, step, sim_time, kind, text);
+}
+void Store::add_parameter_change(int64_t run, const std::string& owner, uint64_t step,
+                                 double sim_time, const std::string& name, double old_value,
+                                 double new_value, const std::string& changed_by) {
+  impl_->add_parameter_change(run, owner, step, sim_time, name, old_value, new_value, changed_by);
+}
+void Store::add_parameters(int64_t run, const std::string& owner, uint64_t step,
+                           const std::vector<Parameter>& parameters) {
+  impl_->add_parameters(run, owner, step, parameters);
+}
+void Store::flush() { impl_->flush(); }
+void Store::end_run(int64_t run, const std::string& ended_at, const std::string& summary_json) {
+  impl_->end_run(run, ended_at, summary_json);
+}
+SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
+std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
+
+}  // namespace lpz::log

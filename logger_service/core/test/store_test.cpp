@@ -1,0 +1,302 @@
+#include "lpz/log/store.hpp"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <fstream>
+#include <thread>
+
+#include "test_util.hpp"
+
+namespace lpz::log {
+namespace {
+
+using test::query_int;
+using test::query_text;
+
+RunMetadata example_metadata() {
+  RunMetadata meta;
+  meta.name = "default";
+  meta.config_yaml = "# experiment.yaml\nseed: 42\n";
+  meta.config_path = "configs/default.yaml";
+  meta.seed = "42";
+  meta.vendor = "fastdds";
+  meta.version = "0.1.0";
+  meta.git_revision = "abc123";
+  meta.host = "testhost";
+  meta.started_at = "2026-12-13T16:21:08Z";
+  return meta;
+}
+
+TEST(Store, CreatesSchemaInWalMode) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  { Store::open(path); }
+  for (const char* table :
+       {"runs", "sources", "channels", "gaps", "events", "parameter_changes", "parameters"}) {
+    EXPECT_EQ(query_int(path, std::string("SELECT count(*) FROM sqlite_master WHERE name='") +
+                                  table + "'"),
+              1)
+        << table;
+  }
+  EXPECT_EQ(query_text(path, "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(query_int(path, "PRAGMA user_version"), kSchemaVersion);
+}
+
+TEST(Store, RecordsRunMetadata) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  int64_t run = 0;
+  {
+    auto store = Store::open(path);
+    run = store.begin_run(example_metadata());
+    store.end_run(run, "2026-12-13T16:30:00Z", R"({"ok":true})");
+  }
+  const auto where = " FROM runs WHERE id=" + std::to_string(run);
+  EXPECT_EQ(query_text(path, "SELECT name" + where), "default");
+  EXPECT_EQ(query_text(path, "SELECT config_yaml" + where), "# experiment.yaml\nseed: 42\n");
+  EXPECT_EQ(query_text(path, "SELECT config_path" + where), "configs/default.yaml");
+  EXPECT_EQ(query_text(path, "SELECT seed" + where), "42");
+  EXPECT_EQ(query_text(path, "SELECT vendor" + where), "fastdds");
+  EXPECT_EQ(query_text(path, "SELECT version" + where), "0.1.0");
+  EXPECT_EQ(query_text(path, "SELECT git_revision" + where), "abc123");
+  EXPECT_EQ(query_text(path, "SELECT host" + where), "testhost");
+  EXPECT_EQ(query_text(path, "SELECT started_at" + where), "2026-12-13T16:21:08Z");
+  EXPECT_EQ(query_text(path, "SELECT ended_at" + where), "2026-12-13T16:30:00Z");
+  EXPECT_EQ(query_text(path, "SELECT summary_json" + where), R"({"ok":true})");
+}
+
+TEST(Store, OneWideTablePerSourceNamedLikeTheChannels) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run(example_metadata());
+    const auto source = store.add_source(run, "sensors", "sc0", {"x[0]", "x[1]", "A[0,1]"});
+    for (uint64_t step = 0; step < 100; ++step) {
+      const double values[] = {step * 0.5, -1.0 * step, 1e-9 * step};
+      store.append(source, step, step * 0.01, values, 3);
+    }
+    store.flush();
+    EXPECT_EQ(store.stats(source).received, 100u);
+    EXPECT_TRUE(store.stats(source).lossless());
+  }
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "sensors_sc0")"), 100);
+  EXPECT_EQ(query_text(path, R"(SELECT group_concat(name, ' ') FROM pragma_table_info('sensors_sc0'))"),
+            "step sim_time x[0] x[1] A[0,1]");
+  EXPECT_EQ(query_text(path, R"(SELECT "x[0]" FROM "sensors_sc0" WHERE step = 7)"), "3.5");
+  EXPECT_EQ(query_text(path, R"(SELECT "x[1]" FROM "sensors_sc0" WHERE step = 7)"), "-7.0");
+  EXPECT_EQ(query_text(path, "SELECT table_name FROM sources"), "sensors_sc0");
+  EXPECT_EQ(query_int(path, "SELECT received FROM sources"), 100);
+  EXPECT_EQ(query_int(path, "SELECT count(*) FROM channels"), 3);
+}
+
+TEST(Store, RecordsGapsDuplicatesAndMalformedFrames) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run(example_metadata());
+    const auto source = store.add_source(run, "internals", "ag0", {"C[0,0]", "C[0,1]"}, {2, "sc0"});
+    const std::vector<double> values = {1, 2};
+    for (uint64_t step : {0, 2, 4, 10, 10, 12}) store.append(source, step, step * 0.01, values);
+    store.append(source, 14, 0.14, values.data(), 1);  // one value short
+    store.flush();
+    const auto stats = store.stats(source);
+    EXPECT_EQ(stats.received, 6u);
+    EXPECT_EQ(stats.gaps, 2u);  // 6 and 8
+    EXPECT_EQ(stats.duplicates, 1u);
+    EXPECT_EQ(stats.malformed, 1u);
+    EXPECT_EQ(stats.expected(), 8u);
+  }
+  EXPECT_EQ(query_text(path, "SELECT after_step || '-' || next_step || ':' || missing FROM gaps"),
+            "4-10:2");
+  EXPECT_EQ(query_int(path, "SELECT gaps FROM sources"), 2);
+  EXPECT_EQ(query_int(path, "SELECT duplicates FROM sources"), 1);
+  EXPECT_EQ(query_int(path, "SELECT malformed FROM sources"), 1);
+  EXPECT_EQ(query_text(path, "SELECT robot FROM sources"), "sc0");
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "internals_ag0" WHERE "C[0,1]" IS NULL)"), 1);
+}
+
+TEST(Store, SplitsVeryWideSourcesOverContinuationTables) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  const std::size_t n = 4500;  // e.g. a 67x67 matrix
+  std::vector<std::string> channels;
+  std::vector<double> values;
+  for (std::size_t i = 0; i < n; ++i) {
+    channels.push_back("C[" + std::to_string(i) + "]");
+    values.push_back(static_cast<double>(i));
+  }
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run(example_metadata());
+    const auto source = store.add_source(run, "internals", "big", channels);
+    for (uint64_t step = 0; step < 3; ++step) store.append(source, step, 0.1 * step, values);
+  }
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "internals_big")"), 3);
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "internals_big_part3")"), 3);
+  EXPECT_EQ(query_int(path, R"(SELECT "C[4499]" FROM "internals_big_part3" WHERE step = 2)"), 4499);
+  EXPECT_EQ(query_int(path, R"(SELECT b."C[2000]" FROM "internals_big" a
+                               JOIN "internals_big_part2" b ON a.rowid = b.rowid WHERE a.step = 1)"),
+            2000);
+  EXPECT_EQ(query_text(path, R"(SELECT table_name FROM channels WHERE name = 'C[4000]')"),
+            "internals_big_part3");
+}
+
+TEST(Store, CollidingChannelNamesGetSuffixes) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run(example_metadata());
+    store.add_source(run, "sensors", "r", {"a", "A", "step", "", "we\"ird"});
+  }
+  EXPECT_EQ(query_text(path, R"(SELECT group_concat(name, ' ') FROM pragma_table_info('sensors_r'))"),
+            "step sim_time a A~2 step~2 c3 we\"ird");
+  EXPECT_EQ(query_text(path, "SELECT name FROM channels WHERE position = 1"), "A");
+}
+
+TEST(Store, SecondRunInTheSameDatabaseGetsItsOwnTables) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  {
+    auto store = Store::open(path);
+    const auto first = store.begin_run(example_metadata());
+    const auto a = store.add_source(first, "sensors", "sc0", {"x[0]"});
+    EXPECT_EQ(store.add_source(first, "sensors", "sc0", {"x[0]"}), a);  // same source again
+    const auto second = store.begin_run(example_metadata());
+    store.add_source(second, "sensors", "sc0", {"x[0]"});
+  }
+  EXPECT_EQ(query_text(path, "SELECT group_concat(table_name, ' ') FROM sources"),
+            "sensors_sc0 sensors_sc0_r2");
+}
+
+TEST(Store, EventsAndParameterChanges) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run(example_metadata());
+    store.add_event(run, "sim0", 5, 0.05, "reset", "user pressed r");
+    store.add_parameter_change(run, "ag0", 7, 0.07, "epsC", 0.1, 0.2, "console");
+    store.add_parameters(run, "ag0", 0, {{"epsC", 0.1, 0, 1, "learning rate of the controller"}});
+    EXPECT_GT(store.pending_rows(), 0u);
+    store.flush();
+    EXPECT_EQ(store.pending_rows(), 0u);
+  }
+  EXPECT_EQ(query_text(path, "SELECT kind || ':' || text || ':' || step FROM events"),
+            "reset:user pressed r:5");
+  EXPECT_EQ(query_text(path, "SELECT owner || ' ' || name || ' ' || old_value || ' ' || new_value "
+                             "|| ' ' || changed_by FROM parameter_changes"),
+            "ag0 epsC 0.1 0.2 console");
+  EXPECT_EQ(query_text(path, "SELECT help FROM parameters"), "learning rate of the controller");
+}
+
+TEST(Store, NothingIsVisibleBeforeFlushButEverythingAfter) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  auto store = Store::open(path);
+  const auto run = store.begin_run(example_metadata());
+  const auto source = store.add_source(run, "motors", "sc0", {"y[0]"});
+  const double value = 1;
+  store.append(source, 0, 0, &value, 1);
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "motors_sc0")"), 0);  // readers see committed data only
+  store.flush();
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "motors_sc0")"), 1);
+}
+
+TEST(Store, CommitsOnItsOwnAfterHalfASecond) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  auto store = Store::open(path);
+  const auto run = store.begin_run(example_metadata());
+  const auto source = store.add_source(run, "motors", "sc0", {"y[0]"});
+  const double value = 1;
+  store.append(source, 0, 0, &value, 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  store.append(source, 1, 0.01, &value, 1);
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "motors_sc0")"), 2);
+}
+
+TEST(Store, AppendsFromSeveralThreads) {
+  test::TempDir dir;
+  const auto path = dir.file("run.sqlite");
+  auto store = Store::open(path);
+  const auto run = store.begin_run(example_metadata());
+  std::vector<int64_t> sources;
+  for (int i = 0; i < 4; ++i) {
+    sources.push_back(store.add_source(run, "sensors", "r" + std::to_string(i), {"x[0]", "x[1]"}));
+  }
+  std::vector<std::thread> threads;
+  for (auto source : sources) {
+    threads.emplace_back([&store, source] {
+      const double values[] = {1, 2};
+      for (uint64_t step = 0; step < 2000; ++step) store.append(source, step, 0.01 * step, values, 2);
+    });
+  }
+  std::thread flusher([&store] {
+    for (int i = 0; i < 20; ++i) {
+      store.flush();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  for (auto& t : threads) t.join();
+  flusher.join();
+  store.flush();
+  for (auto source : sources) EXPECT_EQ(store.stats(source).received, 2000u);
+  EXPECT_EQ(query_int(path, "SELECT sum(received) FROM sources"), 8000);
+}
+
+TEST(Store, UnknownSourceIsAnError) {
+  test::TempDir dir;
+  auto store = Store::open(dir.file("run.sqlite"));
+  const double value = 0;
+  EXPECT_THROW(store.append(99, 0, 0, &value, 1), std::invalid_argument);
+  EXPECT_THROW(store.stats(99), std::invalid_argument);
+}
+
+// --- Bad input: clear messages naming the file.
+
+std::string open_error(const std::string& path) {
+  try {
+    Store::open(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StoreOpen, GarbageFileIsReportedAsNotADatabase) {
+  test::TempDir dir;
+  const auto path = dir.file("garbage.sqlite");
+  {
+    std::ofstream out(path, std::ios::binary);
+    for (int i = 0; i < 8192; ++i) out.put(static_cast<char>((i * 7919) & 0xff));
+  }
+  const auto message = open_error(path);
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("not a SQLite database or corrupt"), std::string::npos) << message;
+}
+
+TEST(StoreOpen, LockedDatabaseIsReported) {
+  test::TempDir dir;
+  const auto path = dir.file("locked.sqlite");
+  { Store::open(path); }
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const auto message = open_error(path);
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("locked"), std::string::npos) << message;
+}
+
+TEST(StoreOpen, MissingDirectoryIsReported) {
+  const auto message = open_error("/nonexistent/dir/run.sqlite");
+  EXPECT_NE(message.find("/nonexistent/dir/run.sqlite"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace lpz::log
