@@ -10,11 +10,10 @@ add_library(lpz_common STATIC
   src/topics.cpp
   src/network.cpp
   src/participant.cpp
-  src/node.cpp
   src/dds/fastdds_participant.cpp
   src/dds/cyclone_participant.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
-target_include_directories(lpz_common PUBLIC include)
+target_include_directories(lpz_common PUBLIC include PRIVATE src)
 target_link_libraries(lpz_common
   PUBLIC lpz_config spdlog::spdlog Threads::Threads
   PRIVATE lpz_idl_fastdds lpz_idl_cyclone)

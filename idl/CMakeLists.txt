@@ -1,8 +1,10 @@
 # Generates the types of lpzdds.idl for both vendors during the normal build.
 # Separate output folders: both generators name their header after the IDL file.
 set(LPZ_IDL ${CMAKE_CURRENT_SOURCE_DIR}/lpzdds.idl)
-set(FAST_OUT ${CMAKE_CURRENT_BINARY_DIR}/fastdds)
-set(CYC_OUT ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
+# Included as "lpz_fastdds/lpzdds.h" and "lpz_cyclone/lpzdds.h" from one root.
+set(GEN_ROOT ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(FAST_OUT ${GEN_ROOT}/lpz_fastdds)
+set(CYC_OUT ${GEN_ROOT}/lpz_cyclone)
 
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 find_program(IDLC idlc HINTS ${CycloneDDS_DIR}/../../../bin REQUIRED)
@@ -24,9 +26,9 @@ add_custom_command(OUTPUT ${CYC_GEN}
   DEPENDS ${LPZ_IDL} COMMENT "idlc lpzdds.idl" VERBATIM)
 
 add_library(lpz_idl_fastdds STATIC ${FAST_GEN})
-target_include_directories(lpz_idl_fastdds PUBLIC ${FAST_OUT})
+target_include_directories(lpz_idl_fastdds PUBLIC ${GEN_ROOT})
 target_link_libraries(lpz_idl_fastdds PUBLIC fastrtps fastcdr)
 
 add_library(lpz_idl_cyclone STATIC ${CYC_GEN})
-target_include_directories(lpz_idl_cyclone PUBLIC ${CYC_OUT})
+target_include_directories(lpz_idl_cyclone PUBLIC ${GEN_ROOT})
 target_link_libraries(lpz_idl_cyclone PUBLIC CycloneDDS::ddsc)

@@ -1,0 +1,57 @@
+#include "lpz/topics.hpp"
+
+#include <cctype>
+#include <stdexcept>
+
+namespace lpz {
+
+void validate_id(std::string_view id, std::string_view what) {
+  const std::string name(what);
+  if (id.empty()) throw std::invalid_argument(name + ": the id is empty");
+  if (id.size() > kMaxIdLength)
+    throw std::invalid_argument(name + ": id '" + std::string(id) + "' has " + std::to_string(id.size()) +
+                                " characters; at most " + std::to_string(kMaxIdLength) +
+                                " fit a DDS key that both Fast DDS and Cyclone DDS hash alike");
+  for (const char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+      throw std::invalid_argument(name + ": id '" + std::string(id) + "' may hold only letters, digits, '_' and '-'");
+}
+
+const char* to_string(NodeRole role) {
+  switch (role) {
+    case NodeRole::sim: return "sim";
+    case NodeRole::agent: return "agent";
+    case NodeRole::logger: return "logger";
+    case NodeRole::bridge: return "bridge";
+    case NodeRole::tool: return "tool";
+  }
+  return "?";
+}
+
+const char* to_string(NodeState state) {
+  switch (state) {
+    case NodeState::starting: return "starting";
+    case NodeState::running: return "running";
+    case NodeState::paused: return "paused";
+    case NodeState::stopped: return "stopped";
+  }
+  return "?";
+}
+
+namespace topic {
+std::string sensors(std::string_view robot_id) { return "lpz/robot/" + std::string(robot_id) + "/sensors"; }
+std::string motors(std::string_view robot_id) { return "lpz/robot/" + std::string(robot_id) + "/motors"; }
+std::string internals(std::string_view agent_id) { return "lpz/agent/" + std::string(agent_id) + "/internals"; }
+}  // namespace topic
+
+namespace qos {
+dds::Qos description() { return dds::Qos{}.reliable().transient_local().keep_last(1); }
+// Deep enough that a logger that falls behind for a few seconds loses nothing.
+dds::Qos frames() { return dds::Qos{}.reliable().keep_last(256); }
+// Liveliness tells within half a second that a process died (SIGKILL included).
+dds::Qos status() { return dds::Qos{}.reliable().transient_local().keep_last(1).lease(std::chrono::milliseconds(500)); }
+dds::Qos commands() { return dds::Qos{}.reliable().keep_last(64); }
+dds::Qos events() { return dds::Qos{}.reliable().transient_local().keep_last(1000); }
+}  // namespace qos
+
+}  // namespace lpz

@@ -1,0 +1,157 @@
+// The DDS layer over real Fast DDS and Cyclone DDS participants, in one process,
+// loopback only. Each test uses its own domain id so tests may run in parallel.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "lpz/dds/participant.hpp"
+
+namespace lpz::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Pairing {
+  Vendor writer;
+  Vendor reader;
+  int domain;
+};
+
+std::string name_of(const testing::TestParamInfo<Pairing>& info) {
+  return std::string(to_string(info.param.writer)) + "_to_" + to_string(info.param.reader);
+}
+
+class VendorPairing : public testing::TestWithParam<Pairing> {};
+
+// Discovery is asymmetric: a writer may see its reader before the reader sees
+// the writer, and a volatile reader drops samples of writers it does not know.
+template <class T>
+bool wait_matched(const Writer<T>& writer, const Reader<T>& reader, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (writer.matched_readers() < 1 || reader.matched_writers() < 1) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+
+template <class T>
+std::vector<T> take_until(Reader<T>& reader, std::size_t count, std::chrono::milliseconds timeout) {
+  std::vector<T> got;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (got.size() < count && std::chrono::steady_clock::now() < deadline) {
+    reader.take(got);
+    if (got.size() < count) reader.wait(20ms);
+  }
+  return got;
+}
+
+TEST_P(VendorPairing, SensorFramesArriveInOrderWithEveryField) {
+  const auto p = GetParam();
+  auto pub = Participant::create(p.writer, p.domain, NetworkProfile::local(), "pub");
+  auto sub = Participant::create(p.reader, p.domain, NetworkProfile::local(), "sub");
+  auto reader = sub->create_reader<SensorFrame>(topic::sensors("sc0"), qos::frames());
+  auto writer = pub->create_writer<SensorFrame>(topic::sensors("sc0"), qos::frames());
+  ASSERT_TRUE(wait_matched(writer, reader, 15s)) << "no match between " << to_string(p.writer) << " and "
+                                                 << to_string(p.reader);
+  for (uint64_t k = 0; k < 50; ++k) writer.write(SensorFrame{"sc0", k, 0.01 * double(k), {double(k), -1.5, 1e-300}});
+  const auto got = take_until(reader, 50, 10s);
+  ASSERT_EQ(got.size(), 50u);
+  for (uint64_t k = 0; k < 50; ++k) {
+    EXPECT_EQ(got[k].robot_id, "sc0");
+    EXPECT_EQ(got[k].step, k);
+    EXPECT_DOUBLE_EQ(got[k].sim_time, 0.01 * double(k));
+    EXPECT_EQ(got[k].values, (std::vector<double>{double(k), -1.5, 1e-300}));
+  }
+}
+
+TEST_P(VendorPairing, LateJoinerGetsTheDescriptionWithNamesAndNestedTypes) {
+  const auto p = GetParam();
+  auto pub = Participant::create(p.writer, p.domain + 1, NetworkProfile::local(), "pub");
+  auto writer = pub->create_writer<RobotDescription>(topic::kRobots, qos::description());
+  RobotDescription d{"sc0", "ShortCircuit", "sim0", "w0", {"x[0]", "x[1]"}, {"y[0]", "y[1]"}, 0.01, 2, true};
+  writer.write(d);
+  auto params = pub->create_writer<ParameterState>(topic::kParameters, qos::description());
+  params.write(ParameterState{"sox0", 7, {{"epsC", 0.1, 0, 10, "learning rate of C"}, {"epsA", 0.2, 0, 10, ""}}});
+
+  std::this_thread::sleep_for(300ms);  // the reader joins after the samples were written
+  auto sub = Participant::create(p.reader, p.domain + 1, NetworkProfile::local(), "sub");
+  auto reader = sub->create_reader<RobotDescription>(topic::kRobots, qos::description());
+  auto preader = sub->create_reader<ParameterState>(topic::kParameters, qos::description());
+  const auto got = take_until(reader, 1, 15s);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].robot_id, d.robot_id);
+  EXPECT_EQ(got[0].kind, d.kind);
+  EXPECT_EQ(got[0].sim_id, d.sim_id);
+  EXPECT_EQ(got[0].sensor_names, d.sensor_names);
+  EXPECT_EQ(got[0].motor_names, d.motor_names);
+  EXPECT_EQ(got[0].control_interval, 2u);
+  EXPECT_TRUE(got[0].lockstep);
+  const auto ps = take_until(preader, 1, 10s);
+  ASSERT_EQ(ps.size(), 1u);
+  ASSERT_EQ(ps[0].parameters.size(), 2u);
+  EXPECT_EQ(ps[0].parameters[0].name, "epsC");
+  EXPECT_EQ(ps[0].parameters[0].help, "learning rate of C");
+  EXPECT_DOUBLE_EQ(ps[0].parameters[1].value, 0.2);
+  EXPECT_EQ(ps[0].step, 7u);
+}
+
+TEST_P(VendorPairing, EnumsAndBooleansSurviveTheWire) {
+  const auto p = GetParam();
+  auto pub = Participant::create(p.writer, p.domain + 2, NetworkProfile::local(), "pub");
+  auto sub = Participant::create(p.reader, p.domain + 2, NetworkProfile::local(), "sub");
+  auto reader = sub->create_reader<SimCommand>(topic::kSimCommands, qos::commands());
+  auto writer = pub->create_writer<SimCommand>(topic::kSimCommands, qos::commands());
+  ASSERT_TRUE(wait_matched(writer, reader, 15s));
+  writer.write(SimCommand{"sim0", "cli", 3, SimCommandKind::set_speed, 2.5});
+  writer.write(SimCommand{"sim0", "cli", 4, SimCommandKind::quit, 0});
+  const auto got = take_until(reader, 2, 10s);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].kind, SimCommandKind::set_speed);
+  EXPECT_DOUBLE_EQ(got[0].value, 2.5);
+  EXPECT_EQ(got[1].kind, SimCommandKind::quit);
+  EXPECT_EQ(got[1].seq, 4u);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllPairings, VendorPairing,
+                         testing::Values(Pairing{Vendor::fastdds, Vendor::fastdds, 110},
+                                         Pairing{Vendor::cyclone, Vendor::cyclone, 113},
+                                         Pairing{Vendor::fastdds, Vendor::cyclone, 116},
+                                         Pairing{Vendor::cyclone, Vendor::fastdds, 119}),
+                         name_of);
+
+TEST(Participant, RejectsAnIdLongerThanTheKeyAllows) {
+  for (Vendor v : {Vendor::fastdds, Vendor::cyclone}) {
+    auto p = Participant::create(v, 122, NetworkProfile::local(), "pub");
+    auto w = p->create_writer<SensorFrame>(topic::sensors("x"), qos::frames());
+    EXPECT_THROW(w.write(SensorFrame{"robot_id_of_15c", 0, 0, {}}), std::invalid_argument) << to_string(v);
+  }
+}
+
+TEST(Participant, RejectsADomainOutsideTheRtpsRange) {
+  EXPECT_THROW(Participant::create(Vendor::cyclone, 233, NetworkProfile::local(), "p"), std::invalid_argument);
+  EXPECT_THROW(Participant::create(Vendor::fastdds, -1, NetworkProfile::local(), "p"), std::invalid_argument);
+}
+
+TEST(Participant, SharedSignalWakesForAnyOfItsReaders) {
+  auto p = Participant::create(Vendor::cyclone, 123, NetworkProfile::local(), "p");
+  auto signal = std::make_shared<Signal>();
+  auto r1 = p->create_reader<Event>(topic::kEvents, qos::events(), signal);
+  auto r2 = p->create_reader<SimCommand>(topic::kSimCommands, qos::commands(), signal);
+  auto w2 = p->create_writer<SimCommand>(topic::kSimCommands, qos::commands());
+  ASSERT_TRUE(w2.wait_for_readers(1, 10s));
+  signal->wait(0ms);  // forget the match notifications
+  w2.write(SimCommand{"sim0", "t", 1, SimCommandKind::pause, 0});
+  ASSERT_TRUE(signal->wait(5s));
+  std::vector<SimCommand> cmds;
+  for (int i = 0; i < 100 && cmds.empty(); ++i) {
+    r2.take(cmds);
+    if (cmds.empty()) signal->wait(20ms);
+  }
+  EXPECT_EQ(cmds.size(), 1u);
+  EXPECT_TRUE(r1.take().empty());
+}
+
+}  // namespace
+}  // namespace lpz::dds

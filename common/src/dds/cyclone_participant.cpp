@@ -1,0 +1,368 @@
+// The Cyclone DDS 0.10 adapter (C API): the only file that includes Cyclone headers.
+#include <dds/dds.h>
+
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include "dds/fields.hpp"
+#include "lpz/dds/participant.hpp"
+
+#include "lpz_cyclone/lpzdds.h"
+
+namespace lpz::dds {
+namespace {
+
+std::string cyclone_error(const std::string& what, dds_return_t rc) {
+  return "Cyclone DDS: " + what + ": " + dds_strretcode(rc);
+}
+
+// ---- plain -> wire: the wire sample points into the plain sample ---------------
+
+// Scratch arrays for sequences of strings / structs, reused from write to write.
+class WireArena {
+ public:
+  void reset() { next_strings_ = next_params_ = 0; }
+  char** strings(std::size_t n) { return take(string_arrays_, next_strings_, n); }
+  lpzdds_Parameter* parameters(std::size_t n) { return take(param_arrays_, next_params_, n); }
+
+ private:
+  template <class T>
+  static T* take(std::vector<std::vector<T>>& pool, std::size_t& next, std::size_t n) {
+    if (next == pool.size()) pool.emplace_back();
+    auto& v = pool[next++];
+    v.resize(n);
+    return v.data();
+  }
+  std::vector<std::vector<char*>> string_arrays_;
+  std::vector<std::vector<lpzdds_Parameter>> param_arrays_;
+  std::size_t next_strings_ = 0, next_params_ = 0;
+};
+
+template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+void put(const T& p, T& w, WireArena&) { w = p; }
+template <class P, class W, std::enable_if_t<std::is_enum_v<P> && std::is_enum_v<W>, int> = 0>
+void put(const P& p, W& w, WireArena&) { w = static_cast<W>(p); }
+void put(const std::string& p, char*& w, WireArena&) { w = const_cast<char*>(p.c_str()); }
+void put(const std::string& p, char (&w)[kMaxIdLength + 1], WireArena&) {
+  if (p.size() > kMaxIdLength)
+    throw std::invalid_argument("id '" + p + "' is longer than " + std::to_string(kMaxIdLength) + " characters");
+  std::memcpy(w, p.c_str(), p.size() + 1);
+}
+void put(const std::vector<double>& p, dds_sequence_double& w, WireArena&) {
+  w._buffer = const_cast<double*>(p.data());
+  w._length = w._maximum = static_cast<uint32_t>(p.size());
+  w._release = false;
+}
+void put(const std::vector<std::string>& p, dds_sequence_string& w, WireArena& arena) {
+  char** array = arena.strings(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) array[i] = const_cast<char*>(p[i].c_str());
+  w._buffer = array;
+  w._length = w._maximum = static_cast<uint32_t>(p.size());
+  w._release = false;
+}
+
+#define LPZ_PUT_FIELD(f) put(p.f, w.f, arena);
+void put(const Parameter& p, lpzdds_Parameter& w, WireArena& arena) { LPZ_FIELDS_Parameter(LPZ_PUT_FIELD) }
+void put(const std::vector<Parameter>& p, dds_sequence_lpzdds_Parameter& w, WireArena& arena) {
+  lpzdds_Parameter* array = arena.parameters(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) put(p[i], array[i], arena);
+  w._buffer = array;
+  w._length = w._maximum = static_cast<uint32_t>(p.size());
+  w._release = false;
+}
+
+// ---- wire -> plain -------------------------------------------------------------------
+
+template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+void get(const T& w, T& p) { p = w; }
+template <class W, class P, std::enable_if_t<std::is_enum_v<P> && std::is_enum_v<W>, int> = 0>
+void get(const W& w, P& p) { p = static_cast<P>(w); }
+void get(char* const& w, std::string& p) { p.assign(w ? w : ""); }
+void get(const char (&w)[kMaxIdLength + 1], std::string& p) { p.assign(w, strnlen(w, kMaxIdLength)); }
+void get(const dds_sequence_double& w, std::vector<double>& p) { p.assign(w._buffer, w._buffer + w._length); }
+void get(const dds_sequence_string& w, std::vector<std::string>& p) {
+  p.resize(w._length);
+  for (uint32_t i = 0; i < w._length; ++i) get(w._buffer[i], p[i]);
+}
+#define LPZ_GET_FIELD(f) get(w.f, p.f);
+void get(const lpzdds_Parameter& w, Parameter& p) { LPZ_FIELDS_Parameter(LPZ_GET_FIELD) }
+void get(const dds_sequence_lpzdds_Parameter& w, std::vector<Parameter>& p) {
+  p.resize(w._length);
+  for (uint32_t i = 0; i < w._length; ++i) get(w._buffer[i], p[i]);
+}
+
+#define LPZ_CONVERT(Type, id)                                                                          \
+  [[maybe_unused]] void to_wire(const Type& p, lpzdds_##Type& w, WireArena& arena) {                   \
+    LPZ_FIELDS_##Type(LPZ_PUT_FIELD)                                                                   \
+  }                                                                                                    \
+  [[maybe_unused]] void from_wire(const lpzdds_##Type& w, Type& p) { LPZ_FIELDS_##Type(LPZ_GET_FIELD) } \
+  [[maybe_unused]] const dds_topic_descriptor_t* descriptor_of(const lpzdds_##Type*) { return &lpzdds_##Type##_desc; }
+LPZ_ALL_TOPIC_TYPES(LPZ_CONVERT)
+#undef LPZ_CONVERT
+#undef LPZ_PUT_FIELD
+#undef LPZ_GET_FIELD
+
+// ---- QoS ----------------------------------------------------------------------------------
+
+struct QosHandle {
+  explicit QosHandle(const Qos& q) : qos(dds_create_qos()) {
+    dds_qset_reliability(qos, q.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
+                                                                    : DDS_RELIABILITY_BEST_EFFORT,
+                         DDS_SECS(1));
+    const bool keep_last = q.history == History::keep_last;
+    const auto history = keep_last ? DDS_HISTORY_KEEP_LAST : DDS_HISTORY_KEEP_ALL;
+    dds_qset_history(qos, history, q.depth);
+    if (q.durability == Durability::transient_local) {
+      dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+      // Without this a Cyclone writer replays only the last sample per instance
+      // to late joiners (measured; see docs/topics.md).
+      dds_qset_durability_service(qos, 0, history, q.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                  DDS_LENGTH_UNLIMITED);
+    } else {
+      dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    }
+    if (q.liveliness_lease.count() > 0)
+      dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(q.liveliness_lease.count()));
+  }
+  ~QosHandle() { dds_delete_qos(qos); }
+  QosHandle(const QosHandle&) = delete;
+  QosHandle& operator=(const QosHandle&) = delete;
+  dds_qos_t* qos;
+};
+
+// ---- domains: Cyclone allows one configuration per domain id and process -----------------
+
+std::string domain_config(const NetworkProfile& net) {
+  std::ostringstream xml;
+  xml << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>";
+  if (net.kind == NetworkProfile::Kind::local)
+    xml << "<NetworkInterface name=\"lo\"/>";
+  else
+    xml << "<NetworkInterface name=\"" << net.interface << "\"/>";
+  // Unicast discovery only: nothing is sent to multicast groups on any interface.
+  xml << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
+      << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+      << "<MaxAutoParticipantIndex>31</MaxAutoParticipantIndex><Peers>";
+  if (net.kind == NetworkProfile::Kind::local)
+    xml << "<Peer address=\"127.0.0.1\"/>";
+  else
+    for (const auto& peer : net.peers) xml << "<Peer address=\"" << peer << "\"/>";
+  xml << "</Peers></Discovery></Domain></CycloneDDS>";
+  return xml.str();
+}
+
+class DomainRegistry {
+ public:
+  static DomainRegistry& instance() {
+    static DomainRegistry registry;
+    return registry;
+  }
+  void acquire(int domain, const NetworkProfile& net) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string config = domain_config(net);
+    auto it = domains_.find(domain);
+    if (it != domains_.end()) {
+      if (it->second.config != config)
+        throw std::runtime_error("Cyclone DDS: domain " + std::to_string(domain) +
+                                 " is already open in this process with another network profile");
+      ++it->second.users;
+      return;
+    }
+    const dds_entity_t handle = dds_create_domain(static_cast<dds_domainid_t>(domain), config.c_str());
+    if (handle < 0) throw std::runtime_error(cyclone_error("cannot create domain " + std::to_string(domain), handle));
+    domains_[domain] = Entry{handle, config, 1};
+  }
+  void release(int domain) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = domains_.find(domain);
+    if (it == domains_.end() || --it->second.users > 0) return;
+    dds_delete(it->second.handle);
+    domains_.erase(it);
+  }
+
+ private:
+  struct Entry {
+    dds_entity_t handle;
+    std::string config;
+    int users;
+  };
+  std::mutex mutex_;
+  std::map<int, Entry> domains_;
+};
+
+// ---- endpoints ----------------------------------------------------------------------------
+
+struct CycloneContext {
+  int domain = -1;  // set once the domain is acquired
+  dds_entity_t participant = 0;
+  std::mutex mutex;  // guards topics
+  std::map<std::string, dds_entity_t> topics;
+
+  ~CycloneContext() {
+    if (participant > 0) dds_delete(participant);
+    if (domain >= 0) DomainRegistry::instance().release(domain);
+  }
+
+  dds_entity_t topic(const std::string& name, const dds_topic_descriptor_t* desc) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = topics.find(name);
+    if (it != topics.end()) return it->second;
+    const dds_entity_t t = dds_create_topic(participant, desc, name.c_str(), nullptr, nullptr);
+    if (t < 0) throw std::runtime_error(cyclone_error("cannot create topic '" + name + "'", t));
+    topics.emplace(name, t);
+    return t;
+  }
+};
+
+template <class Plain, class Wire>
+class CycloneWriter final : public detail::AnyWriter {
+ public:
+  CycloneWriter(std::shared_ptr<CycloneContext> ctx, const std::string& topic, const Qos& qos)
+      : ctx_(std::move(ctx)) {
+    QosHandle q(qos);
+    writer_ = dds_create_writer(ctx_->participant, ctx_->topic(topic, descriptor_of(&wire_)), q.qos, nullptr);
+    if (writer_ < 0) throw std::runtime_error(cyclone_error("cannot create a writer on '" + topic + "'", writer_));
+  }
+  ~CycloneWriter() override { dds_delete(writer_); }
+
+  void write(const void* sample) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    arena_.reset();
+    to_wire(*static_cast<const Plain*>(sample), wire_, arena_);
+    const dds_return_t rc = dds_write(writer_, &wire_);
+    if (rc != DDS_RETCODE_OK) throw std::runtime_error(cyclone_error("write failed", rc));
+  }
+  int matched_readers() const override {
+    dds_publication_matched_status_t status{};
+    dds_get_publication_matched_status(writer_, &status);
+    return static_cast<int>(status.current_count);
+  }
+
+ private:
+  std::shared_ptr<CycloneContext> ctx_;
+  dds_entity_t writer_ = 0;
+  std::mutex mutex_;
+  Wire wire_{};
+  WireArena arena_;
+};
+
+extern "C" void lpz_cyclone_notify(dds_entity_t, void* arg) { static_cast<Signal*>(arg)->notify(); }
+extern "C" void lpz_cyclone_liveliness(dds_entity_t, const dds_liveliness_changed_status_t, void* arg) {
+  static_cast<Signal*>(arg)->notify();
+}
+extern "C" void lpz_cyclone_matched(dds_entity_t, const dds_subscription_matched_status_t, void* arg) {
+  static_cast<Signal*>(arg)->notify();
+}
+
+template <class Plain, class Wire>
+class CycloneReader final : public detail::AnyReader {
+ public:
+  CycloneReader(std::shared_ptr<CycloneContext> ctx, const std::string& topic, const Qos& qos,
+                std::shared_ptr<Signal> signal)
+      : ctx_(std::move(ctx)), signal_(std::move(signal)) {
+    QosHandle q(qos);
+    dds_listener_t* listener = dds_create_listener(signal_.get());
+    dds_lset_data_available(listener, lpz_cyclone_notify);
+    dds_lset_liveliness_changed(listener, lpz_cyclone_liveliness);
+    dds_lset_subscription_matched(listener, lpz_cyclone_matched);
+    Wire* type_tag = nullptr;
+    reader_ = dds_create_reader(ctx_->participant, ctx_->topic(topic, descriptor_of(type_tag)), q.qos, listener);
+    dds_delete_listener(listener);  // the reader keeps its own copy
+    if (reader_ < 0) throw std::runtime_error(cyclone_error("cannot create a reader on '" + topic + "'", reader_));
+  }
+  ~CycloneReader() override { dds_delete(reader_); }
+
+  std::size_t take(void* out, std::size_t max) override {
+    auto& samples = *static_cast<std::vector<Plain>*>(out);
+    constexpr int kBatch = 64;
+    void* loans[kBatch];
+    dds_sample_info_t infos[kBatch];
+    std::size_t n = 0;
+    for (;;) {
+      const std::size_t want = max == 0 ? kBatch : std::min<std::size_t>(kBatch, max - n);
+      if (want == 0) break;
+      loans[0] = nullptr;  // null: Cyclone lends its own samples, no copy into ours
+      const int got = dds_take(reader_, loans, infos, want, static_cast<uint32_t>(want));
+      if (got <= 0) break;
+      for (int i = 0; i < got; ++i) {
+        if (!infos[i].valid_data) continue;
+        samples.emplace_back();
+        from_wire(*static_cast<const Wire*>(loans[i]), samples.back());
+        ++n;
+      }
+      dds_return_loan(reader_, loans, got);
+      if (got < static_cast<int>(want)) break;
+    }
+    return n;
+  }
+  int matched_writers() const override {
+    dds_subscription_matched_status_t status{};
+    dds_get_subscription_matched_status(reader_, &status);
+    return static_cast<int>(status.current_count);
+  }
+  int alive_writers() const override {
+    dds_liveliness_changed_status_t status{};
+    dds_get_liveliness_changed_status(reader_, &status);
+    return static_cast<int>(status.alive_count);
+  }
+
+ private:
+  std::shared_ptr<CycloneContext> ctx_;
+  std::shared_ptr<Signal> signal_;
+  dds_entity_t reader_ = 0;
+};
+
+class CycloneParticipant final : public Participant {
+ public:
+  CycloneParticipant(int domain, const NetworkProfile& net, const std::string&)
+      : Participant(domain), ctx_(std::make_shared<CycloneContext>()) {
+    DomainRegistry::instance().acquire(domain, net);
+    ctx_->domain = domain;
+    ctx_->participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+    if (ctx_->participant < 0)
+      throw std::runtime_error(cyclone_error("cannot create a participant in domain " + std::to_string(domain) +
+                                                 " (" + net.describe() + ")",
+                                             ctx_->participant));
+  }
+
+  Vendor vendor() const override { return Vendor::cyclone; }
+
+ protected:
+  std::unique_ptr<detail::AnyWriter> make_writer(TypeId type, const std::string& topic, const Qos& qos) override {
+    switch (type) {
+#define LPZ_WRITER_CASE(Type, id) \
+  case TypeId::id:                \
+    return std::make_unique<CycloneWriter<Type, lpzdds_##Type>>(ctx_, topic, qos);
+      LPZ_ALL_TOPIC_TYPES(LPZ_WRITER_CASE)
+#undef LPZ_WRITER_CASE
+    }
+    throw std::logic_error("unknown topic type");
+  }
+  std::unique_ptr<detail::AnyReader> make_reader(TypeId type, const std::string& topic, const Qos& qos,
+                                                 std::shared_ptr<Signal> signal) override {
+    switch (type) {
+#define LPZ_READER_CASE(Type, id) \
+  case TypeId::id:                \
+    return std::make_unique<CycloneReader<Type, lpzdds_##Type>>(ctx_, topic, qos, std::move(signal));
+      LPZ_ALL_TOPIC_TYPES(LPZ_READER_CASE)
+#undef LPZ_READER_CASE
+    }
+    throw std::logic_error("unknown topic type");
+  }
+
+ private:
+  std::shared_ptr<CycloneContext> ctx_;
+};
+
+}  // namespace
+
+std::unique_ptr<Participant> create_cyclone_participant(int domain, const NetworkProfile& network,
+                                                        const std::string& name) {
+  return std::make_unique<CycloneParticipant>(domain, network, name);
+}
+
+}  // namespace lpz::dds

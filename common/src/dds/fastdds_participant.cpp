@@ -1,0 +1,318 @@
+// The Fast DDS 2.9 adapter: the only file that includes Fast DDS headers.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <type_traits>
+
+#include "dds/fields.hpp"
+#include "lpz/dds/participant.hpp"
+#include "lpz_fastdds/lpzdds.h"
+#include "lpz_fastdds/lpzddsPubSubTypes.h"
+
+namespace lpz::dds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps;
+using Id = frtps::fixed_string<kMaxIdLength>;
+
+// ---- plain <-> wire conversion, generic over field types ------------------
+
+template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+void put(const T& p, T& w) { w = p; }
+template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+void get(const T& w, T& p) { p = w; }
+// Plain enums are `enum class : int32_t`, generated ones `enum : uint32_t`.
+template <class P, class W, std::enable_if_t<std::is_enum_v<P> && std::is_enum_v<W>, int> = 0>
+void put(const P& p, W& w) { w = static_cast<W>(p); }
+template <class W, class P, std::enable_if_t<std::is_enum_v<P> && std::is_enum_v<W>, int> = 0>
+void get(const W& w, P& p) { p = static_cast<P>(w); }
+void put(const std::string& p, std::string& w) { w = p; }
+void get(const std::string& w, std::string& p) { p = w; }
+void put(const std::string& p, Id& w) {
+  // fixed_string would truncate silently; a truncated key names another robot.
+  if (p.size() > kMaxIdLength)
+    throw std::invalid_argument("id '" + p + "' is longer than " + std::to_string(kMaxIdLength) + " characters");
+  w = p;
+}
+void get(const Id& w, std::string& p) { p = w.to_string(); }
+void put(const std::vector<double>& p, std::vector<double>& w) { w = p; }
+void get(const std::vector<double>& w, std::vector<double>& p) { p = w; }
+void put(const std::vector<std::string>& p, std::vector<std::string>& w) { w = p; }
+void get(const std::vector<std::string>& w, std::vector<std::string>& p) { p = w; }
+
+#define LPZ_PUT_FIELD(f) put(p.f, w.f());
+#define LPZ_GET_FIELD(f) get(w.f(), p.f);
+void put(const Parameter& p, lpzdds::Parameter& w) { LPZ_FIELDS_Parameter(LPZ_PUT_FIELD) }
+void get(const lpzdds::Parameter& w, Parameter& p) { LPZ_FIELDS_Parameter(LPZ_GET_FIELD) }
+void put(const std::vector<Parameter>& p, std::vector<lpzdds::Parameter>& w) {
+  w.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) put(p[i], w[i]);
+}
+void get(const std::vector<lpzdds::Parameter>& w, std::vector<Parameter>& p) {
+  p.resize(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) get(w[i], p[i]);
+}
+
+#define LPZ_CONVERT(Type, id)                                                    \
+  [[maybe_unused]] void to_wire(const Type& p, lpzdds::Type& w) { LPZ_FIELDS_##Type(LPZ_PUT_FIELD) } \
+  [[maybe_unused]] void from_wire(const lpzdds::Type& w, Type& p) { LPZ_FIELDS_##Type(LPZ_GET_FIELD) }
+LPZ_ALL_TOPIC_TYPES(LPZ_CONVERT)
+#undef LPZ_CONVERT
+#undef LPZ_PUT_FIELD
+#undef LPZ_GET_FIELD
+
+// ---- QoS ---------------------------------------------------------------------
+
+frtps::Duration_t to_duration(std::chrono::milliseconds ms) {
+  return frtps::Duration_t(static_cast<double>(ms.count()) / 1000.0);
+}
+
+template <class EndpointQos>
+void apply_common(const Qos& q, EndpointQos& out) {
+  out.reliability().kind = q.reliability == Reliability::reliable ? fdds::RELIABLE_RELIABILITY_QOS
+                                                                  : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  out.durability().kind = q.durability == Durability::transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                      : fdds::VOLATILE_DURABILITY_QOS;
+  out.history().kind = q.history == History::keep_last ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
+  out.history().depth = q.depth;
+  if (q.liveliness_lease.count() > 0) {
+    out.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    out.liveliness().lease_duration = to_duration(q.liveliness_lease);
+    out.liveliness().announcement_period = to_duration(q.liveliness_lease / 4);
+  }
+}
+
+fdds::DataWriterQos writer_qos(const Qos& q) {
+  fdds::DataWriterQos out = fdds::DATAWRITER_QOS_DEFAULT;
+  apply_common(q, out);
+  // The default 3 s heartbeat would make a lost packet stall a lockstep loop for seconds.
+  out.reliable_writer_qos().times.heartbeatPeriod = frtps::Duration_t(0, 50'000'000);
+  return out;
+}
+
+fdds::DataReaderQos reader_qos(const Qos& q) {
+  fdds::DataReaderQos out = fdds::DATAREADER_QOS_DEFAULT;
+  apply_common(q, out);
+  return out;
+}
+
+frtps::rtps::Locator_t udp_locator(const std::string& address) {
+  frtps::rtps::Locator_t loc;
+  loc.kind = LOCATOR_KIND_UDPv4;
+  if (!frtps::rtps::IPLocator::setIPv4(loc, address))
+    throw std::invalid_argument("not an IPv4 address: '" + address + "'");
+  loc.port = 0;  // 0: Fast DDS uses the well-known ports of the domain
+  return loc;
+}
+
+fdds::DomainParticipantQos participant_qos(const NetworkProfile& net, const std::string& name) {
+  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
+  q.name(name);
+  auto& transport = q.transport();
+  transport.use_builtin_transports = false;  // the builtin UDP transport listens on every interface
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  // Initial peers are probed on this many participant ports: enough for a sweep's processes.
+  udp->maxInitialPeersRange = 32;
+  auto& builtin = q.wire_protocol().builtin;
+  builtin.avoid_builtin_multicast = true;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.discovery_config.leaseDuration = frtps::Duration_t(5, 0);
+  builtin.discovery_config.leaseDuration_announcementperiod = frtps::Duration_t(1, 0);
+  if (net.kind == NetworkProfile::Kind::local) {
+    udp->interfaceWhiteList.push_back("127.0.0.1");
+    transport.user_transports.push_back(udp);
+    // Shared memory between Fast DDS processes on this host; Cyclone peers use UDP.
+    transport.user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    builtin.metatrafficUnicastLocatorList.push_back(udp_locator("127.0.0.1"));
+    builtin.initialPeersList.push_back(udp_locator("127.0.0.1"));
+  } else {
+    // No shared memory: it would bypass the network between two namespaces of one machine.
+    udp->interfaceWhiteList.push_back(net.interface_address);
+    transport.user_transports.push_back(udp);
+    builtin.metatrafficUnicastLocatorList.push_back(udp_locator(net.interface_address));
+    q.wire_protocol().default_unicast_locator_list.push_back(udp_locator(net.interface_address));
+    for (const auto& peer : net.peers) builtin.initialPeersList.push_back(udp_locator(peer));
+  }
+  return q;
+}
+
+// ---- endpoints -----------------------------------------------------------------
+
+// What endpoints share with their participant; kept alive by every endpoint,
+// so endpoints may outlive the Participant object that made them.
+struct FastContext {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // guards topics
+  std::map<std::string, fdds::Topic*> topics;
+
+  ~FastContext() {
+    if (!participant) return;
+    participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  template <class PubSubType>
+  fdds::Topic* topic(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = topics.find(name);
+    if (it != topics.end()) return it->second;
+    fdds::TypeSupport type(new PubSubType());
+    // Registering a type twice is refused harmlessly; create_topic checks it exists.
+    type.register_type(participant);
+    fdds::Topic* t = participant->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw std::runtime_error("Fast DDS: cannot create topic '" + name + "'");
+    topics.emplace(name, t);
+    return t;
+  }
+};
+
+template <class Plain, class Wire>
+class FastWriter final : public detail::AnyWriter {
+ public:
+  FastWriter(std::shared_ptr<FastContext> ctx, fdds::Topic* topic, const Qos& qos) : ctx_(std::move(ctx)) {
+    writer_ = ctx_->publisher->create_datawriter(topic, writer_qos(qos));
+    if (!writer_) throw std::runtime_error("Fast DDS: cannot create a writer on '" + topic->get_name() + "'");
+  }
+  ~FastWriter() override { ctx_->publisher->delete_datawriter(writer_); }
+
+  void write(const void* sample) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    to_wire(*static_cast<const Plain*>(sample), wire_);
+    if (writer_->write(&wire_) != true) throw std::runtime_error("Fast DDS: write failed");
+  }
+  int matched_readers() const override {
+    fdds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return status.current_count;
+  }
+
+ private:
+  std::shared_ptr<FastContext> ctx_;
+  fdds::DataWriter* writer_ = nullptr;
+  std::mutex mutex_;
+  Wire wire_;  // reused: no allocation per write once sized
+};
+
+template <class Plain, class Wire>
+class FastReader final : public detail::AnyReader, private fdds::DataReaderListener {
+ public:
+  FastReader(std::shared_ptr<FastContext> ctx, fdds::Topic* topic, const Qos& qos, std::shared_ptr<Signal> signal)
+      : ctx_(std::move(ctx)), signal_(std::move(signal)) {
+    fdds::StatusMask mask = fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
+                            << fdds::StatusMask::subscription_matched();
+    reader_ = ctx_->subscriber->create_datareader(topic, reader_qos(qos), this, mask);
+    if (!reader_) throw std::runtime_error("Fast DDS: cannot create a reader on '" + topic->get_name() + "'");
+  }
+  ~FastReader() override {
+    reader_->set_listener(nullptr);
+    ctx_->subscriber->delete_datareader(reader_);
+  }
+
+  std::size_t take(void* out, std::size_t max) override {
+    auto& samples = *static_cast<std::vector<Plain>*>(out);
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::size_t n = 0;
+    fdds::SampleInfo info;
+    while ((max == 0 || n < max) && reader_->take_next_sample(&wire_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;  // dispose / unregister notifications
+      samples.emplace_back();
+      from_wire(wire_, samples.back());
+      ++n;
+    }
+    return n;
+  }
+  int matched_writers() const override {
+    fdds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count;
+  }
+  int alive_writers() const override {
+    fdds::LivelinessChangedStatus status;
+    reader_->get_liveliness_changed_status(status);
+    return status.alive_count;
+  }
+
+ private:
+  void on_data_available(fdds::DataReader*) override { signal_->notify(); }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus&) override { signal_->notify(); }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus&) override {
+    signal_->notify();
+  }
+
+  std::shared_ptr<FastContext> ctx_;
+  std::shared_ptr<Signal> signal_;
+  fdds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  Wire wire_;
+};
+
+class FastParticipant final : public Participant {
+ public:
+  FastParticipant(int domain, const NetworkProfile& net, const std::string& name)
+      : Participant(domain), ctx_(std::make_shared<FastContext>()) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    ctx_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain),
+                                                    participant_qos(net, name));
+    if (!ctx_->participant)
+      throw std::runtime_error("Fast DDS: cannot create a participant in domain " + std::to_string(domain) +
+                               " (" + net.describe() + ")");
+    ctx_->publisher = ctx_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    ctx_->subscriber = ctx_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (!ctx_->publisher || !ctx_->subscriber) throw std::runtime_error("Fast DDS: cannot create publisher/subscriber");
+  }
+
+  Vendor vendor() const override { return Vendor::fastdds; }
+
+ protected:
+  std::unique_ptr<detail::AnyWriter> make_writer(TypeId type, const std::string& topic, const Qos& qos) override {
+    switch (type) {
+#define LPZ_WRITER_CASE(Type, id) \
+  case TypeId::id:                \
+    return std::make_unique<FastWriter<Type, lpzdds::Type>>(ctx_, ctx_->topic<lpzdds::Type##PubSubType>(topic), qos);
+      LPZ_ALL_TOPIC_TYPES(LPZ_WRITER_CASE)
+#undef LPZ_WRITER_CASE
+    }
+    throw std::logic_error("unknown topic type");
+  }
+  std::unique_ptr<detail::AnyReader> make_reader(TypeId type, const std::string& topic, const Qos& qos,
+                                                 std::shared_ptr<Signal> signal) override {
+    switch (type) {
+#define LPZ_READER_CASE(Type, id)                                                                              \
+  case TypeId::id:                                                                                             \
+    return std::make_unique<FastReader<Type, lpzdds::Type>>(ctx_, ctx_->topic<lpzdds::Type##PubSubType>(topic), \
+                                                            qos, std::move(signal));
+      LPZ_ALL_TOPIC_TYPES(LPZ_READER_CASE)
+#undef LPZ_READER_CASE
+    }
+    throw std::logic_error("unknown topic type");
+  }
+
+ private:
+  std::shared_ptr<FastContext> ctx_;
+};
+
+}  // namespace
+
+std::unique_ptr<Participant> create_fastdds_participant(int domain, const NetworkProfile& network,
+                                                        const std::string& name) {
+  return std::make_unique<FastParticipant>(domain, network, name);
+}
+
+}  // namespace lpz::dds

@@ -1,0 +1,42 @@
+// Field lists of every topic type, shared by both adapters: each adapter turns
+// a list into its plain <-> wire conversion, so a type's fields are listed once.
+// The names are those of idl/lpzdds.idl (and of the plain types in lpz/topics.hpp).
+#pragma once
+
+// X(PlainType, TypeIdEnumerator): every topic type.
+#define LPZ_ALL_TOPIC_TYPES(X)                   \
+  X(RobotDescription, robot_description)         \
+  X(SensorFrame, sensor_frame)                   \
+  X(MotorFrame, motor_frame)                     \
+  X(InternalsDescription, internals_description) \
+  X(InternalsFrame, internals_frame)             \
+  X(ParameterState, parameter_state)             \
+  X(ParameterRequest, parameter_request)         \
+  X(ParameterReply, parameter_reply)             \
+  X(ParameterChange, parameter_change)           \
+  X(SimCommand, sim_command)                     \
+  X(NodeStatus, node_status)                     \
+  X(AttachRequest, attach_request)               \
+  X(DriveStatus, drive_status)                   \
+  X(Event, event)
+
+#define LPZ_FIELDS_RobotDescription(F) \
+  F(robot_id) F(kind) F(sim_id) F(world) F(sensor_names) F(motor_names) F(step_size) F(control_interval) F(lockstep)
+#define LPZ_FIELDS_SensorFrame(F) F(robot_id) F(step) F(sim_time) F(values)
+#define LPZ_FIELDS_MotorFrame(F) F(robot_id) F(agent_id) F(step) F(values)
+#define LPZ_FIELDS_InternalsDescription(F) F(agent_id) F(robot_id) F(controller) F(names) F(interval)
+#define LPZ_FIELDS_InternalsFrame(F) F(agent_id) F(step) F(sim_time) F(values)
+#define LPZ_FIELDS_Parameter(F) F(name) F(value) F(min_value) F(max_value) F(help)
+#define LPZ_FIELDS_ParameterState(F) F(owner_id) F(step) F(parameters)
+#define LPZ_FIELDS_ParameterRequest(F) \
+  F(target_id) F(requester_id) F(request_seq) F(op) F(name) F(value) F(path)
+#define LPZ_FIELDS_ParameterReply(F) \
+  F(target_id) F(requester_id) F(request_seq) F(ok) F(message) F(parameters)
+#define LPZ_FIELDS_ParameterChange(F) \
+  F(owner_id) F(step) F(sim_time) F(name) F(old_value) F(new_value) F(changed_by)
+#define LPZ_FIELDS_SimCommand(F) F(sim_id) F(sender_id) F(seq) F(kind) F(value)
+#define LPZ_FIELDS_NodeStatus(F) \
+  F(node_id) F(role) F(state) F(vendor) F(host) F(pid) F(version) F(robot_id) F(step) F(rate_hz) F(detail)
+#define LPZ_FIELDS_AttachRequest(F) F(agent_id) F(robot_id) F(robot_kind) F(take_over) F(detach)
+#define LPZ_FIELDS_DriveStatus(F) F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message)
+#define LPZ_FIELDS_Event(F) F(source_id) F(step) F(sim_time) F(kind) F(text)
