@@ -5,16 +5,27 @@
 add_library(lpz_logstore STATIC
   core/src/sqlite.cpp
   core/src/schema.cpp
-  core/src/store.cpp)
+  core/src/store.cpp
+  core/src/reader.cpp
+  core/src/format.cpp
+  core/src/csv_export.cpp
+  core/src/guilogger_export.cpp
+  core/src/check.cpp)
 target_include_directories(lpz_logstore PUBLIC core/include PRIVATE core/src)
 target_link_libraries(lpz_logstore PUBLIC SQLite::SQLite3)
 lpz_warnings(lpz_logstore)
+
+# --- lpz_log: info, check and export of recorded databases.
+add_executable(lpz_log tools/lpz_log.cpp)
+target_link_libraries(lpz_log PRIVATE lpz_logstore CLI11::CLI11)
+lpz_warnings(lpz_log)
 
 # --- Unit tests of the core.
 add_executable(lpz_logstore_test
   core/test/store_test.cpp
   core/test/sequence_test.cpp
-  core/test/crash_test.cpp)
+  core/test/crash_test.cpp
+  core/test/export_test.cpp)
 target_include_directories(lpz_logstore_test PRIVATE core/src)
 target_link_libraries(lpz_logstore_test PRIVATE lpz_logstore GTest::gtest_main)
 lpz_warnings(lpz_logstore_test)

@@ -193,6 +193,17 @@ class Store::Impl {
     return find(source).sequence.stats();
   }
 
+  std::vector<SourceReport> report() const {
+    std::lock_guard lock(mutex_);
+    std::vector<SourceReport> reports;
+    for (const auto& [id, source] : sources_) {
+      reports.push_back({id, source.run, source.kind, source.name, source.sequence.stats()});
+    }
+    std::sort(reports.begin(), reports.end(),
+              [](const SourceReport& a, const SourceReport& b) { return a.id < b.id; });
+    return reports;
+  }
+
   std::size_t pending_rows() const {
     std::lock_guard lock(mutex_);
     return pending_rows_;
@@ -399,6 +410,7 @@ void Store::end_run(int64_t run, const std::string& ended_at, const std::string&
   impl_->end_run(run, ended_at, summary_json);
 }
 SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
+std::vector<SourceReport> Store::report() const { return impl_->report(); }
 std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
 
 }  // namespace lpz::log

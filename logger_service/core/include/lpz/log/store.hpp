@@ -49,6 +49,14 @@ struct SourceStats {
   bool lossless() const { return gaps == 0 && malformed == 0; }
 };
 
+// One source's counters with its identity, for the logger's reports.
+struct SourceReport {
+  int64_t id = 0;
+  int64_t run = 0;
+  std::string kind, name;
+  SourceStats stats;
+};
+
 class Store {
  public:
   // Opens or creates the database at `path` (schema created if new, WAL
@@ -97,6 +105,8 @@ class Store {
   void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json);
 
   SourceStats stats(int64_t source) const;
+  // Every source added through this Store, in the order added.
+  std::vector<SourceReport> report() const;
   // Frames waiting in the open transaction (lost on kill -9).
   std::size_t pending_rows() const;
 

@@ -1,0 +1,125 @@
+// Read-only access to a logger database: what the export and inspection
+// tools (lpz_log) and the tests use. Writes nothing.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lpz/log/store.hpp"
+
+namespace lpz::log {
+
+struct RunInfo {
+  int64_t id = 0;
+  RunMetadata meta;
+  std::string ended_at;  // empty while running or after a crash
+  std::string summary_json;
+};
+
+struct ChannelInfo {
+  std::string name;    // as the source declared it
+  std::string table;   // the table holding it (continuation tables for very wide sources)
+  std::string column;  // its column there (== name unless it had to be made unique)
+};
+
+struct SourceInfo {
+  int64_t id = 0;
+  int64_t run = 0;
+  std::string kind, name, table, robot;
+  uint32_t step_interval = 1;
+  std::vector<ChannelInfo> channels;
+  SourceStats recorded;  // the counters as last committed by the logger
+  std::string label() const { return kind + ":" + name; }
+};
+
+struct Frame {
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::vector<double> values;  // NaN where the database holds NULL
+};
+
+struct EventRow {
+  std::string source;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::string kind, text;
+};
+
+struct ParameterChangeRow {
+  std::string owner;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::string name;
+  double old_value = 0, new_value = 0;
+  std::string changed_by;
+};
+
+struct ParameterRow {
+  std::string owner;
+  uint64_t step = 0;
+  Store::Parameter parameter;
+};
+
+struct GapRow {
+  uint64_t after_step = 0, next_step = 0, missing = 0;
+  double sim_time = 0;
+};
+
+// Pulls one source's frames in recording order (continuation tables joined
+// back in). Obtained from Reader::frames; must not outlive the Reader.
+class FrameCursor {
+ public:
+  FrameCursor(FrameCursor&&) noexcept;
+  FrameCursor& operator=(FrameCursor&&) noexcept;
+  ~FrameCursor();
+  // Fills `frame` and returns true, or returns false at the end.
+  bool next(Frame& frame);
+
+ private:
+  friend class Reader;
+  class Impl;
+  explicit FrameCursor(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+class Reader {
+ public:
+  // Opens read-only. Throws std::runtime_error naming the file if it is
+  // missing, not a database, corrupt, or not a logger database.
+  static Reader open(const std::string& path);
+  Reader(Reader&&) noexcept;
+  Reader& operator=(Reader&&) noexcept;
+  ~Reader();
+
+  const std::string& path() const;
+  std::vector<RunInfo> runs() const;
+  // Throws std::runtime_error listing the runs if `run` does not exist.
+  RunInfo run(int64_t run) const;
+  std::vector<SourceInfo> sources(int64_t run) const;
+  std::vector<EventRow> events(int64_t run) const;
+  std::vector<ParameterChangeRow> parameter_changes(int64_t run) const;
+  std::vector<ParameterRow> parameters(int64_t run) const;
+  std::vector<GapRow> gaps(int64_t source) const;
+
+  // Rows actually stored for a source.
+  int64_t row_count(const SourceInfo& source) const;
+  FrameCursor frames(const SourceInfo& source) const;
+  // Calls `visit` for each frame in recording order (continuation tables
+  // joined back in); returns the number of frames.
+  int64_t for_each_frame(const SourceInfo& source,
+                         const std::function<void(const Frame&)>& visit) const;
+  // Only the step column, in recording order (cheap scan for checks).
+  void for_each_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const;
+  // "ok" or SQLite's list of problems.
+  std::string integrity_check() const;
+
+ private:
+  class Impl;
+  explicit Reader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lpz::log

@@ -1,0 +1,241 @@
+#include "lpz/log/reader.hpp"
+
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include "schema.hpp"
+#include "sqlite.hpp"
+
+namespace lpz::log {
+
+class Reader::Impl {
+ public:
+  explicit Impl(sql::Database database) : db(std::move(database)) {}
+  sql::Database db;
+};
+
+namespace {
+
+uint64_t as_u64(const sql::Statement& s, int column) {
+  return static_cast<uint64_t>(s.column_int(column));
+}
+
+bool is_primary(int code, int wanted) { return (code & 0xff) == wanted; }
+
+}  // namespace
+
+Reader Reader::open(const std::string& path) {
+  try {
+    sql::Database db(path, sql::Database::Mode::read_only);
+    sqlite3_busy_timeout(db.handle(), 5000);
+    if (!schema::table_exists(db, "runs") || !schema::table_exists(db, "sources")) {
+      throw std::runtime_error(path + ": not a logger database (no runs/sources tables)");
+    }
+    return Reader(std::make_unique<Impl>(std::move(db)));
+  } catch (const sql::Error& e) {
+    if (is_primary(e.code(), SQLITE_NOTADB) || is_primary(e.code(), SQLITE_CORRUPT)) {
+      throw std::runtime_error(path + ": not a SQLite database or corrupt; detail: " + e.what());
+    }
+    if (is_primary(e.code(), SQLITE_CANTOPEN)) {
+      throw std::runtime_error(path + ": cannot open (missing file or no permission); detail: " +
+                               e.what());
+    }
+    throw std::runtime_error(e.what());
+  }
+}
+
+Reader::Reader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Reader::Reader(Reader&&) noexcept = default;
+Reader& Reader::operator=(Reader&&) noexcept = default;
+Reader::~Reader() = default;
+
+const std::string& Reader::path() const { return impl_->db.path(); }
+
+std::vector<RunInfo> Reader::runs() const {
+  auto q = impl_->db.prepare(
+      "SELECT id, name, config_yaml, config_path, seed, vendor, version, git_revision, host, "
+      "started_at, ended_at, summary_json FROM runs ORDER BY id");
+  std::vector<RunInfo> runs;
+  while (q.step()) {
+    RunInfo r;
+    r.id = q.column_int(0);
+    r.meta = {q.column_text(1), q.column_text(2), q.column_text(3), q.column_text(4),
+              q.column_text(5), q.column_text(6), q.column_text(7), q.column_text(8),
+              q.column_text(9)};
+    r.ended_at = q.column_text(10);
+    r.summary_json = q.column_text(11);
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+RunInfo Reader::run(int64_t id) const {
+  std::string known;
+  for (auto& r : runs()) {
+    if (r.id == id) return r;
+    known += (known.empty() ? "" : ", ") + std::to_string(r.id);
+  }
+  throw std::runtime_error(path() + ": no run " + std::to_string(id) +
+                           (known.empty() ? " (the database holds no runs)" : " (runs: " + known + ")"));
+}
+
+std::vector<SourceInfo> Reader::sources(int64_t run) const {
+  auto q = impl_->db.prepare(
+      "SELECT id, run_id, kind, name, table_name, robot, step_interval, received, gaps, "
+      "duplicates, restarts, malformed, first_step, last_step FROM sources WHERE run_id = ? "
+      "ORDER BY id");
+  q.bind(1, run);
+  std::vector<SourceInfo> sources;
+  while (q.step()) {
+    SourceInfo s;
+    s.id = q.column_int(0);
+    s.run = q.column_int(1);
+    s.kind = q.column_text(2);
+    s.name = q.column_text(3);
+    s.table = q.column_text(4);
+    s.robot = q.column_text(5);
+    s.step_interval = static_cast<uint32_t>(q.column_int(6));
+    s.recorded.received = as_u64(q, 7);
+    s.recorded.gaps = as_u64(q, 8);
+    s.recorded.duplicates = as_u64(q, 9);
+    s.recorded.restarts = as_u64(q, 10);
+    s.recorded.malformed = as_u64(q, 11);
+    s.recorded.first_step = as_u64(q, 12);
+    s.recorded.last_step = as_u64(q, 13);
+    sources.push_back(std::move(s));
+  }
+  auto c = impl_->db.prepare(
+      "SELECT name, table_name, column_name FROM channels WHERE source_id = ? ORDER BY position");
+  for (auto& s : sources) {
+    c.bind(1, s.id);
+    while (c.step()) s.channels.push_back({c.column_text(0), c.column_text(1), c.column_text(2)});
+    c.reset();
+  }
+  return sources;
+}
+
+std::vector<EventRow> Reader::events(int64_t run) const {
+  auto q = impl_->db.prepare(
+      "SELECT source, step, sim_time, kind, text FROM events WHERE run_id = ? ORDER BY id");
+  q.bind(1, run);
+  std::vector<EventRow> rows;
+  while (q.step()) {
+    rows.push_back({q.column_text(0), as_u64(q, 1), q.column_double(2), q.column_text(3),
+                    q.column_text(4)});
+  }
+  return rows;
+}
+
+std::vector<ParameterChangeRow> Reader::parameter_changes(int64_t run) const {
+  auto q = impl_->db.prepare(
+      "SELECT owner, step, sim_time, name, old_value, new_value, changed_by "
+      "FROM parameter_changes WHERE run_id = ? ORDER BY id");
+  q.bind(1, run);
+  std::vector<ParameterChangeRow> rows;
+  while (q.step()) {
+    rows.push_back({q.column_text(0), as_u64(q, 1), q.column_double(2), q.column_text(3),
+                    q.column_double(4), q.column_double(5), q.column_text(6)});
+  }
+  return rows;
+}
+
+std::vector<ParameterRow> Reader::parameters(int64_t run) const {
+  auto q = impl_->db.prepare(
+      "SELECT owner, step, name, value, min_value, max_value, help FROM parameters "
+      "WHERE run_id = ? ORDER BY rowid");
+  q.bind(1, run);
+  std::vector<ParameterRow> rows;
+  while (q.step()) {
+    rows.push_back({q.column_text(0), as_u64(q, 1),
+                    {q.column_text(2), q.column_double(3), q.column_double(4),
+                     q.column_double(5), q.column_text(6)}});
+  }
+  return rows;
+}
+
+std::vector<GapRow> Reader::gaps(int64_t source) const {
+  auto q = impl_->db.prepare(
+      "SELECT after_step, next_step, missing, sim_time FROM gaps WHERE source_id = ? "
+      "ORDER BY rowid");
+  q.bind(1, source);
+  std::vector<GapRow> rows;
+  while (q.step()) rows.push_back({as_u64(q, 0), as_u64(q, 1), as_u64(q, 2), q.column_double(3)});
+  return rows;
+}
+
+int64_t Reader::row_count(const SourceInfo& source) const {
+  auto q = impl_->db.prepare("SELECT count(*) FROM " + sql::quote(source.table));
+  q.step();
+  return q.column_int(0);
+}
+
+class FrameCursor::Impl {
+ public:
+  Impl(sql::Statement query, std::size_t channels) : query_(std::move(query)), channels_(channels) {}
+
+  bool next(Frame& frame) {
+    if (!query_.step()) return false;
+    frame.step = as_u64(query_, 0);
+    frame.sim_time = query_.column_double(1);
+    frame.values.resize(channels_);
+    for (std::size_t i = 0; i < channels_; ++i) {
+      const int column = static_cast<int>(i) + 2;
+      frame.values[i] = query_.is_null(column) ? std::numeric_limits<double>::quiet_NaN()
+                                               : query_.column_double(column);
+    }
+    return true;
+  }
+
+ private:
+  sql::Statement query_;
+  std::size_t channels_;
+};
+
+FrameCursor::FrameCursor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+FrameCursor::FrameCursor(FrameCursor&&) noexcept = default;
+FrameCursor& FrameCursor::operator=(FrameCursor&&) noexcept = default;
+FrameCursor::~FrameCursor() = default;
+bool FrameCursor::next(Frame& frame) { return impl_->next(frame); }
+
+FrameCursor Reader::frames(const SourceInfo& source) const {
+  // Continuation tables share the main table's rowids.
+  std::map<std::string, std::string> alias;  // table -> t0, t1, ...
+  alias[source.table] = "t0";
+  std::string select = "SELECT t0.step, t0.sim_time";
+  std::string from = " FROM " + sql::quote(source.table) + " t0";
+  for (const auto& channel : source.channels) {
+    auto [it, added] = alias.emplace(channel.table, "t" + std::to_string(alias.size()));
+    if (added) {
+      from += " JOIN " + sql::quote(channel.table) + " " + it->second + " ON " + it->second +
+              ".rowid = t0.rowid";
+    }
+    select += ", " + it->second + "." + sql::quote(channel.column);
+  }
+  auto query = impl_->db.prepare(select + from + " ORDER BY t0.rowid");
+  return FrameCursor(std::make_unique<FrameCursor::Impl>(std::move(query), source.channels.size()));
+}
+
+int64_t Reader::for_each_frame(const SourceInfo& source,
+                               const std::function<void(const Frame&)>& visit) const {
+  auto cursor = frames(source);
+  Frame frame;
+  int64_t count = 0;
+  for (; cursor.next(frame); ++count) visit(frame);
+  return count;
+}
+
+void Reader::for_each_step(const SourceInfo& source,
+                           const std::function<void(uint64_t)>& visit) const {
+  auto q = impl_->db.prepare("SELECT step FROM " + sql::quote(source.table) + " ORDER BY rowid");
+  while (q.step()) visit(as_u64(q, 0));
+}
+
+std::string Reader::integrity_check() const {
+  auto q = impl_->db.prepare("PRAGMA integrity_check");
+  std::string result;
+  while (q.step()) result += (result.empty() ? "" : "\n") + q.column_text(0);
+  return result;
+}
+
+}  // namespace lpz::log

@@ -1,0 +1,288 @@
+#include "lpz/log/export.hpp"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "lpz/log/reader.hpp"
+#include "lpz/log/store.hpp"
+#include "test_util.hpp"
+
+namespace lpz::log {
+namespace {
+
+std::vector<std::string> read_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// Splits one CSV line (RFC 4180 quoting).
+std::vector<std::string> csv_split(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      fields.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+// A small run: robot sc0 with 2 sensors and 2 motors, agent ag0 driving it
+// with a 2x2 matrix and a vector as internals, a parameter change at step 50.
+class RecordedRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto store = Store::open(db_);
+    RunMetadata meta;
+    meta.name = "default";
+    meta.version = "0.1.0";
+    meta.started_at = "2026-12-13T16:21:08Z";
+    run_ = store.begin_run(meta);
+    const auto sensors = store.add_source(run_, "sensors", "sc0", {"ir0", "ir1"});
+    const auto motors = store.add_source(run_, "motors", "sc0", {"left", "right"});
+    const auto internals = store.add_source(
+        run_, "internals", "ag0", {"C[0,0]", "C[0,1]", "C[1,0]", "C[1,1]", "h[0]"}, {1, "sc0"});
+    store.add_parameters(run_, "ag0", 0, {{"epsC", 0.1, 0, 1, "learning rate"}});
+    for (uint64_t step = 0; step < kSteps; ++step) {
+      const double t = 0.01 * static_cast<double>(step);
+      // Values that are hard to round-trip in text.
+      store.append(sensors, step, t, {std::sin(t) / 3.0, 1e-300 * static_cast<double>(step)});
+      store.append(motors, step, t, {-0.0, std::cos(t) * 1e10});
+      store.append(internals, step, t, {1.0 / 7.0, t, -t, 2.5, static_cast<double>(step)});
+      if (step == 50) store.add_parameter_change(run_, "ag0", 50, t, "epsC", 0.1, 0.2, "console");
+    }
+    store.end_run(run_, "2026-12-13T16:22:00Z", "{}");
+  }
+
+  static constexpr uint64_t kSteps = 200;
+  test::TempDir dir_;
+  std::string db_ = dir_.file("run.sqlite");
+  int64_t run_ = 0;
+};
+
+TEST_F(RecordedRun, CsvValuesEqualTheDatabase) {
+  const auto reader = Reader::open(db_);
+  const auto files = export_csv(reader, run_, dir_.file("csv"));
+  ASSERT_EQ(files.size(), 3u);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  for (const auto& source : reader.sources(run_)) {
+    const auto path = dir_.file("csv/" + source.table + ".csv");
+    const auto lines = read_lines(path);
+    ASSERT_EQ(lines.size(), kSteps + 1) << path;
+    // Header: step, sim_time, the channel names exactly.
+    const auto header = csv_split(lines[0]);
+    ASSERT_EQ(header.size(), source.channels.size() + 2);
+    for (std::size_t i = 0; i < source.channels.size(); ++i) {
+      EXPECT_EQ(header[i + 2], source.channels[i].name);
+    }
+    sqlite3_stmt* stmt = nullptr;
+    const std::string sql = "SELECT * FROM \"" + source.table + "\" ORDER BY rowid";
+    ASSERT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK);
+    for (std::size_t row = 1; sqlite3_step(stmt) == SQLITE_ROW; ++row) {
+      const auto fields = csv_split(lines.at(row));
+      ASSERT_EQ(fields.size(), header.size());
+      EXPECT_EQ(std::stoull(fields[0]), static_cast<uint64_t>(sqlite3_column_int64(stmt, 0)));
+      for (int column = 1; column < sqlite3_column_count(stmt); ++column) {
+        const double in_db = sqlite3_column_double(stmt, column);
+        const double in_csv = std::strtod(fields[static_cast<std::size_t>(column)].c_str(), nullptr);
+        EXPECT_EQ(in_csv, in_db) << source.table << " row " << row << " column " << column;
+        EXPECT_EQ(std::signbit(in_csv), std::signbit(in_db));
+      }
+    }
+    sqlite3_finalize(stmt);
+  }
+  sqlite3_close(db);
+}
+
+TEST_F(RecordedRun, GuiloggerFileFollowsTheReferenceFormat) {
+  const auto reader = Reader::open(db_);
+  const auto files = export_guilogger(reader, run_, dir_.file("gl"));
+  ASSERT_EQ(files.size(), 1u);  // the agent's file covers its robot
+  EXPECT_EQ(std::filesystem::path(files[0]).filename(), "ag0_26-12-13_16-21-08.log");
+  const auto lines = read_lines(files[0]);
+  ASSERT_GT(lines.size(), kSteps);
+  EXPECT_EQ(lines[0], "# Start Sun Dec 13 16:21:08 2026");
+  EXPECT_EQ(lines[1], "#N nn_end");
+  EXPECT_EQ(lines[2], "# Recording every dataset");
+  EXPECT_EQ(lines[3], "# [ag0, lpzdds 0.1.0][ag0]");
+  EXPECT_EQ(lines[4], "# epsC=  0.100000  learning rate");
+  EXPECT_EQ(lines[5], "# ######");
+  EXPECT_EQ(lines[6], "#I D t time (s)");
+  EXPECT_EQ(lines[7], "#I [sc0] D x[0] sensor ir0");
+  EXPECT_EQ(lines.back(), "#Q");
+
+  std::size_t c_line = 0;
+  while (c_line < lines.size() && lines[c_line].rfind("#C ", 0) != 0) ++c_line;
+  ASSERT_LT(c_line, lines.size());
+  EXPECT_EQ(lines[c_line - 1], "#######");
+  EXPECT_EQ(lines[c_line], "#C t x[0] x[1] y[0] y[1] C[0,0] C[0,1] C[1,0] C[1,1] h[0]");
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "#I [ag0] D C_ matrix C"), lines.end());
+
+  // Data: 200 lines of 10 numbers with 6 decimals; the change sits just
+  // before the line of step 50.
+  std::size_t data_lines = 0;
+  for (std::size_t i = c_line + 1; i + 1 < lines.size(); ++i) {
+    if (lines[i] == "# epsC=0.2") {
+      EXPECT_EQ(data_lines, 50u);
+      continue;
+    }
+    std::istringstream fields(lines[i]);
+    std::vector<std::string> numbers;
+    for (std::string f; fields >> f;) numbers.push_back(f);
+    ASSERT_EQ(numbers.size(), 10u) << lines[i];
+    for (const auto& n : numbers) {
+      ASSERT_NE(n.find('.'), std::string::npos) << n;
+      EXPECT_EQ(n.size() - n.find('.') - 1, 6u) << n;
+    }
+    if (data_lines == 100) {
+      EXPECT_EQ(numbers[0], "1.000000");    // t
+      EXPECT_EQ(numbers[5], "0.142857");    // C[0,0] = 1/7
+      EXPECT_EQ(numbers[9], "100.000000");  // h[0] = step
+    }
+    ++data_lines;
+  }
+  EXPECT_EQ(data_lines, kSteps);
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "# epsC=0.2"), lines.end());
+}
+
+TEST_F(RecordedRun, GnuplotPlotsTheGuiloggerFile) {
+  if (!std::filesystem::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot not installed";
+  const auto reader = Reader::open(db_);
+  const auto files = export_guilogger(reader, run_, dir_.file("gl"));
+  ASSERT_EQ(files.size(), 1u);
+  const auto png = dir_.file("plot.png");
+  const std::string command = "/usr/bin/gnuplot -e \"set terminal png; set output '" + png +
+                              "'; plot '" + files[0] + "' using 1:2 with lines, '' using 1:7\" 2>" +
+                              dir_.file("gnuplot.err");
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  ASSERT_TRUE(std::filesystem::exists(png));
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::string errors;
+  for (const auto& line : read_lines(dir_.file("gnuplot.err"))) errors += line + "\n";
+  EXPECT_EQ(errors.find("warning"), std::string::npos) << errors;
+}
+
+TEST_F(RecordedRun, CheckPassesForALosslessRun) {
+  const auto reader = Reader::open(db_);
+  const auto report = check(reader, run_);
+  EXPECT_EQ(report.integrity, "ok");
+  ASSERT_EQ(report.sources.size(), 3u);
+  for (const auto& s : report.sources) {
+    EXPECT_EQ(s.rows, static_cast<int64_t>(kSteps));
+    EXPECT_TRUE(s.ok()) << s.source.label();
+  }
+  EXPECT_TRUE(report.ok());
+}
+
+TEST(Check, ReportsGaps) {
+  test::TempDir dir;
+  const auto path = dir.file("gappy.sqlite");
+  int64_t run = 0;
+  {
+    auto store = Store::open(path);
+    run = store.begin_run({});
+    const auto s = store.add_source(run, "sensors", "r", {"x[0]"});
+    for (uint64_t step : {0, 1, 2, 5, 6, 9}) store.append(s, step, 0, {1.0});
+  }
+  const auto report = check(Reader::open(path), run);
+  ASSERT_EQ(report.sources.size(), 1u);
+  EXPECT_EQ(report.sources[0].missing, 4u);
+  EXPECT_EQ(report.sources[0].source.recorded.gaps, 4u);
+  EXPECT_EQ(report.sources[0].gaps.size(), 2u);
+  EXPECT_FALSE(report.ok());
+}
+
+TEST(Guilogger, RobotWithoutAgentGetsItsOwnFile) {
+  test::TempDir dir;
+  const auto path = dir.file("robots.sqlite");
+  int64_t run = 0;
+  {
+    auto store = Store::open(path);
+    RunMetadata meta;
+    meta.started_at = "2027-01-02T03:04:05Z";
+    run = store.begin_run(meta);
+    const auto s = store.add_source(run, "sensors", "r1", {"a"});
+    const auto m = store.add_source(run, "motors", "r1", {"b"});
+    store.add_source(run, "sensors", "r2", {"a"});
+    for (uint64_t step = 0; step < 3; ++step) {
+      store.append(s, step, 0.5 * static_cast<double>(step), {1.0});
+      if (step > 0) store.append(m, step, 0.5 * static_cast<double>(step), {-2.0});
+    }
+  }
+  const auto files = export_guilogger(Reader::open(path), run, dir.file("out"));
+  ASSERT_EQ(files.size(), 2u);
+  const auto lines = read_lines(dir.file("out/r1_27-01-02_03-04-05.log"));
+  ASSERT_GE(lines.size(), 4u);
+  EXPECT_EQ(lines[lines.size() - 5], "#C t x[0] y[0]");
+  EXPECT_EQ(lines[lines.size() - 4], "0.000000 1.000000 nan");  // no motor frame yet
+  EXPECT_EQ(lines[lines.size() - 3], "0.500000 1.000000 -2.000000");
+  EXPECT_EQ(lines[lines.size() - 1], "#Q");
+}
+
+TEST(Formatting, Numbers) {
+  EXPECT_EQ(format_fixed6(0.2), "0.200000");
+  EXPECT_EQ(format_fixed6(-1.0 / 3.0), "-0.333333");
+  EXPECT_EQ(format_fixed6(std::nan("")), "nan");
+  EXPECT_EQ(format_exact(0.1), "0.1");
+  EXPECT_EQ(format_exact(1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(format_exact(std::nan("")), "");
+  EXPECT_EQ(csv_field("A[0,1]"), "\"A[0,1]\"");
+  EXPECT_EQ(csv_field("x[0]"), "x[0]");
+  EXPECT_EQ(guilogger_file_name("ag0", "2026-12-13T16:21:08Z"), "ag0_26-12-13_16-21-08.log");
+}
+
+TEST(ReaderOpen, ClearErrors) {
+  test::TempDir dir;
+  const auto garbage = dir.file("garbage.sqlite");
+  {
+    std::ofstream out(garbage, std::ios::binary);
+    for (int i = 0; i < 4096; ++i) out.put(static_cast<char>(i * 31));
+  }
+  const auto message_of = [](const std::string& path) {
+    try {
+      Reader::open(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message_of(garbage).find(garbage + ": not a SQLite database or corrupt"),
+            std::string::npos)
+      << message_of(garbage);
+  EXPECT_NE(message_of(dir.file("missing.sqlite")).find("cannot open"), std::string::npos);
+
+  const auto other = dir.file("other.sqlite");
+  sqlite3* db = nullptr;
+  sqlite3_open(other.c_str(), &db);
+  sqlite3_exec(db, "CREATE TABLE t(x)", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  EXPECT_NE(message_of(other).find("not a logger database"), std::string::npos);
+
+  { Store::open(dir.file("empty.sqlite")).begin_run({}); }
+  try {
+    Reader::open(dir.file("empty.sqlite")).run(7);
+    ADD_FAILURE() << "no error for an unknown run";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no run 7 (runs: 1)"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lpz::log
