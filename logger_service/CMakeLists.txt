@@ -38,3 +38,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   target_link_libraries(logger_service PRIVATE lpz_logstore lpz_common CLI11::CLI11)
   lpz_warnings(logger_service)
 endif()
+
+# --- lpz_logstore_bench: sustained recording rate without loss (docs/logging.md).
+add_executable(lpz_logstore_bench bench/logstore_bench.cpp)
+target_link_libraries(lpz_logstore_bench PRIVATE lpz_logstore benchmark::benchmark)
+lpz_warnings(lpz_logstore_bench)

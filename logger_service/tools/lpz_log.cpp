@@ -2,15 +2,18 @@
 //   lpz_log info   --db run.sqlite
 //   lpz_log check  --db run.sqlite [--run N]
 //   lpz_log export --db run.sqlite [--run N] --format csv|guilogger --out DIR
+//   lpz_log demo   --db demo.sqlite [--steps N]   (a synthetic run, to try the tools)
 // Exit status: 0 fine, 1 check found losses or damage, 2 bad input.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <stdexcept>
 
 #include "lpz/log/export.hpp"
 #include "lpz/log/reader.hpp"
+#include "lpz/log/store.hpp"
 
 namespace {
 
@@ -90,6 +93,47 @@ int print_check(const Reader& reader, int64_t run) {
   return report.ok() ? 0 : 1;
 }
 
+// A small deterministic run shaped like the default experiment: robot sc0
+// (4 sensors, 2 motors), agent ag0 driving it with a 2x4 matrix C and a
+// bias vector h, one parameter change, one event.
+void write_demo(const std::string& path, uint64_t steps) {
+  auto store = lpz::log::Store::open(path);
+  lpz::log::RunMetadata meta;
+  meta.name = "demo";
+  meta.config_yaml = "# synthetic data written by lpz_log demo\n";
+  meta.seed = "1";
+  meta.version = "demo";
+  meta.started_at = "2026-01-01T00:00:00Z";
+  const auto run = store.begin_run(meta);
+  const auto sensors = store.add_source(run, "sensors", "sc0", {"x[0]", "x[1]", "x[2]", "x[3]"});
+  const auto motors = store.add_source(run, "motors", "sc0", {"y[0]", "y[1]"});
+  std::vector<std::string> internals;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 4; ++j) internals.push_back("C[" + std::to_string(i) + "," + std::to_string(j) + "]");
+  }
+  internals.push_back("h[0]");
+  internals.push_back("h[1]");
+  const auto agent = store.add_source(run, "internals", "ag0", internals, {1, "sc0"});
+  store.add_parameters(run, "ag0", 0, {{"epsC", 0.1, 0, 1, "learning rate of the controller"}});
+  for (uint64_t step = 0; step < steps; ++step) {
+    const double t = 0.01 * static_cast<double>(step);
+    std::vector<double> x(4), y(2), c;
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::sin(t * (1.0 + static_cast<double>(i)));
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] = std::tanh(x[i] + x[i + 2]);
+    for (std::size_t k = 0; k < 8; ++k) c.push_back(std::cos(0.3 * t + static_cast<double>(k)) * (1 - std::exp(-t)));
+    c.push_back(0.1 * std::sin(t));
+    c.push_back(-0.1 * std::sin(t));
+    store.append(sensors, step, t, x);
+    store.append(motors, step, t, y);
+    store.append(agent, step, t, c);
+    if (step == steps / 2) {
+      store.add_parameter_change(run, "ag0", step, t, "epsC", 0.1, 0.2, "demo");
+      store.add_event(run, "sim", step, t, "note", "half way");
+    }
+  }
+  store.end_run(run, "2026-01-01T00:00:10Z", "{\"demo\":true}");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -114,6 +158,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"csv", "guilogger"}));
   exporter->add_option("--out", out_dir, "output directory (created)")->required();
 
+  uint64_t steps = 500;
+  auto* demo = app.add_subcommand("demo", "write a small synthetic run (to try the tools)");
+  demo->add_option("--db", db, "database to write (appends a run)")->required();
+  demo->add_option("--steps", steps, "steps to record");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -121,6 +170,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*demo) {
+      write_demo(db, steps);
+      std::cout << db << "\n";
+      return 0;
+    }
     const auto reader = Reader::open(db);
     if (*info) {
       print_info(reader);
