@@ -1,1 +1,40 @@
-# controller_agent
+# controller_agent: the homeokinetic controller family (pure core, no DDS) and the agent.
+
+# lpz_controllers: controllers, wiring, noise, AgentCore; Eigen only (plus the config reader).
+add_library(lpz_controllers STATIC
+  core/src/linalg.cpp
+  core/src/controller.cpp
+  core/src/sox.cpp
+  core/src/simple.cpp
+  core/src/factory.cpp
+  core/src/wiring.cpp
+  core/src/agent_core.cpp
+  core/src/worlds.cpp)
+target_include_directories(lpz_controllers PUBLIC core/include)
+target_link_libraries(lpz_controllers PUBLIC Eigen3::Eigen lpz_config)
+lpz_warnings(lpz_controllers)
+
+# Unit tests of the core.
+add_executable(lpz_controllers_test
+  core/test/drand48_test.cpp
+  core/test/linalg_test.cpp
+  core/test/sox_test.cpp
+  core/test/wiring_test.cpp
+  core/test/agent_core_test.cpp)
+# offline.cpp is compiled into the test too (its CSV output is tested).
+target_sources(lpz_controllers_test PRIVATE core/test/offline_test.cpp offline.cpp)
+target_include_directories(lpz_controllers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lpz_controllers_test PRIVATE lpz_controllers CLI11::CLI11 GTest::gtest_main)
+lpz_warnings(lpz_controllers_test)
+include(GoogleTest)
+gtest_discover_tests(lpz_controllers_test PROPERTIES LABELS "unit")
+
+# ---- controller_agent executable (the DDS shell) -------------------------------------------
+# The lead adds main.cpp (and any further shell sources to this list); the tree builds
+# without it until then.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_executable(controller_agent main.cpp agent.cpp offline.cpp)
+  target_link_libraries(controller_agent PRIVATE lpz_controllers lpz_common CLI11::CLI11)
+  lpz_warnings(controller_agent)
+endif()
+# ---------------------------------------------------------------------------------------------

@@ -1,0 +1,94 @@
+// AgentCore: what the DDS agent shell drives. One controller, one wiring and one random generator
+// per agent; step() is the agent step order of the contract: wiring (adds noise), controller
+// step, wiring back. A NaN/Inf guard keeps non-finite values away from the motors.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "lpz/config.hpp"
+#include "lpz/ctrl/controller.hpp"
+#include "lpz/ctrl/drand48.hpp"
+#include "lpz/ctrl/wiring.hpp"
+
+namespace lpz::ctrl {
+
+class AgentCore {
+ public:
+  AgentCore(std::unique_ptr<Controller> controller, Wiring wiring, std::uint64_t seed);
+
+  // Sizes wiring and controller for the robot; the controller's init draws first from the
+  // generator. If an initial state file was configured, it is loaded here.
+  void init(int robot_sensors, int robot_motors);
+  bool initialised() const { return initialised_; }
+
+  // One agent step: x_robot (robot sensors) -> y_robot (robot motors, resized if needed).
+  // Non-finite sensors, controller output or state: the controller is reset, the motors of
+  // this step are 0, and on_event is called (std::cerr if no callback is set).
+  void step(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot);
+  std::function<void(const std::string&)> on_event;
+
+  // What the controller saw and answered in the last step (after wiring, before wiring back).
+  const Eigen::VectorXd& controller_sensors() const { return x_ctrl_; }
+  const Eigen::VectorXd& controller_motors() const { return y_ctrl_; }
+  std::int64_t steps() const { return steps_; }
+  int resets() const { return resets_; }
+
+  // Parameters: the controller's, then the wiring's ("noise", "tau"). set() throws like
+  // Controller::set (std::invalid_argument lists all known names).
+  std::vector<ParamDecl> parameters() const;
+  double get(const std::string& name) const;
+  void set(const std::string& name, double value);
+
+  // Internals: the controller's, then the colored noise state "noise[i]" (if colored noise).
+  std::vector<std::string> internal_names() const;
+  Eigen::Index internal_count() const;
+  void internals(Eigen::VectorXd& out) const;  // no allocation if out has the size
+
+  // Full agent state: controller state file, then the generator and the wiring state.
+  void store(std::ostream& out) const;
+  void restore(std::istream& in);
+  void store_file(const std::string& path) const;
+  void restore_file(const std::string& path);
+
+  Controller& controller() { return *controller_; }
+  const Controller& controller() const { return *controller_; }
+  Wiring& wiring() { return wiring_; }
+  const Wiring& wiring() const { return wiring_; }
+  Drand48& rng() { return rng_; }
+  std::uint64_t seed() const { return seed_; }
+
+  // From the configuration (make_agent_core): publish internals every k-th step, and an
+  // optional state file to start from (loaded by init()).
+  int internals_interval = 1;
+  std::string initial_state_file;
+
+ private:
+  void report(const std::string& message);
+
+  std::unique_ptr<Controller> controller_;
+  Wiring wiring_;
+  std::uint64_t seed_;
+  Drand48 rng_;
+  Eigen::VectorXd x_ctrl_, y_ctrl_;
+  std::int64_t steps_ = 0;
+  int resets_ = 0;
+  bool initialised_ = false;
+};
+
+// Builds an agent from an entry of the experiment's `agents:` list:
+//   controller: {kind: sox, params: {epsC: 0.1}, state: file.txt (optional)}
+//   wiring: {kind: one_to_one | derivative, noise: none | white | colored, strength, tau,
+//            (derivative:) id, first, second, eps, scale}
+//   internals_interval: 1
+// Unknown kinds or parameter names, out-of-range values: lpz::config::ConfigError naming
+// file:line:key and the allowed names/range.
+std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& agent_entry, std::uint64_t seed);
+
+}  // namespace lpz::ctrl

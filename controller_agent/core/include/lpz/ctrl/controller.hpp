@@ -1,0 +1,130 @@
+// The controller interface the agent drives, and the bookkeeping every controller shares:
+// declared parameters (name, default, range, help), named internals in a fixed order, and
+// the full state for store/restore/reset. See docs/controllers.md.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "lpz/ctrl/drand48.hpp"
+
+namespace lpz::ctrl {
+
+struct ParamDecl {
+  std::string name;
+  double default_value = 0;
+  double min_value = 0;
+  double max_value = 0;
+  std::string help;
+  bool integer = false;  // only whole numbers (flags 0/1, counts, choices)
+};
+
+class Controller {
+ public:
+  virtual ~Controller();
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  virtual const char* kind() const = 0;
+
+  // Sizes the state and initialises it; draws from `rng` as the reference does (most kinds
+  // draw nothing). Throws std::invalid_argument for unusable dimensions.
+  void init(int n_sensors, int n_motors, Drand48& rng);
+  bool initialised() const { return initialised_; }
+  int sensor_count() const { return n_; }
+  int motor_count() const { return m_; }
+
+  // One control step, learning included: y = motors for sensors x. x must have n_sensors
+  // entries (else std::invalid_argument); y is resized to n_motors if needed (no allocation
+  // when it already has the size).
+  void step(const Eigen::VectorXd& x, Eigen::VectorXd& y);
+
+  const std::vector<ParamDecl>& parameters() const { return decls_; }
+  bool has_parameter(const std::string& name) const;
+  double get(const std::string& name) const;
+  // std::invalid_argument (unknown name, lists the known ones; non-integer for an integer
+  // parameter), std::out_of_range (names the parameter and the allowed range).
+  void set(const std::string& name, double value);
+
+  // Internals: names like "A[0,1]" (row-major) and "h[0]", in the documented order.
+  std::vector<std::string> internal_names() const;
+  Eigen::Index internal_count() const;
+  void internals(Eigen::VectorXd& out) const;  // no allocation if out has the size
+  void write_internals(double* out) const;      // writes internal_count() values
+
+  // Text state file: kind, dimensions, parameters by name, then every state matrix with name
+  // and dimensions, 17 significant digits. restore checks kind, dimensions and names and throws
+  // std::runtime_error saying what does not match. The controller must be initialised.
+  void store(std::ostream& out) const;
+  void restore(std::istream& in);
+
+  // Back to the state right after init (parameters keep their current values).
+  void reset();
+  // False if any state element is NaN or infinite.
+  bool state_finite() const;
+
+  // Guided self-organisation (Sox): a motor teaching signal y_G (m values, clipped to +-0.95)
+  // or a desired sensor vector x_G (n values) turned into y_G by the inverse model; used once
+  // at the next learning step. Other kinds throw std::logic_error.
+  virtual bool supports_teaching() const { return false; }
+  virtual void set_motor_teaching(const Eigen::VectorXd& y_teaching);
+  virtual void set_sensor_teaching(const Eigen::VectorXd& x_teaching);
+
+ protected:
+  Controller();
+
+  // Declare a parameter backed by a member; the member is set to the default.
+  void declare(ParamDecl decl, double* value);
+  // Register a state matrix. `logged`: part of the internals (in registration order);
+  // `vector`: named "v[i]" instead of "M[i,j]". Every registered matrix is stored/restored.
+  void state_matrix(const std::string& name, Eigen::MatrixXd* m, bool logged);
+  void state_vector(const std::string& name, Eigen::VectorXd* v, bool logged);
+  // Scalars: logged internals and/or stored state.
+  void state_scalar(const std::string& name, double* value, bool logged);
+  void state_counter(const std::string& name, std::int64_t* value);
+  // Separate generators the controller owns (stored with the state).
+  void state_generator(const std::string& name, Drand48* rng);
+
+  // Allocate and initialise the state (n_, m_ are set). Preallocate all workspaces here.
+  virtual void on_init(Drand48& rng) = 0;
+  virtual void on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) = 0;
+  // Called after a parameter changed through set() or restore().
+  virtual void on_parameter_set(const std::string& /*name*/) {}
+  // Smallest dimensions the kind supports (Sox etc. need n, m >= 1).
+  virtual void check_dimensions(int n_sensors, int n_motors) const;
+
+  // Parameter values by name as doubles, rounded for integer parameters.
+  int as_int(double value) const { return static_cast<int>(value); }
+
+  int n_ = 0;
+  int m_ = 0;
+
+ private:
+  struct Entry {
+    enum class Kind { matrix, vector, scalar, counter, generator } kind;
+    std::string name;
+    void* ptr;
+    bool logged;
+  };
+  struct Snapshot;
+  const ParamDecl& decl(const std::string& name) const;
+  std::string known_parameters() const;
+
+  std::vector<ParamDecl> decls_;
+  std::vector<double*> values_;
+  std::vector<Entry> entries_;
+  std::unique_ptr<Snapshot> snapshot_;
+  bool initialised_ = false;
+};
+
+// Factory for the kinds: sox, sos, invertmotornstep, dep, sine, constant, babbling.
+// Unknown kind -> std::invalid_argument listing the known kinds.
+std::unique_ptr<Controller> make_controller(const std::string& kind);
+std::vector<std::string> controller_kinds();
+
+}  // namespace lpz::ctrl

@@ -1,0 +1,238 @@
+#include "lpz/ctrl/agent_core.hpp"
+
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace lpz::ctrl {
+
+AgentCore::AgentCore(std::unique_ptr<Controller> controller, Wiring wiring, std::uint64_t seed)
+    : controller_(std::move(controller)), wiring_(std::move(wiring)), seed_(seed), rng_(seed) {
+  if (!controller_) throw std::invalid_argument("AgentCore: no controller given");
+}
+
+void AgentCore::init(int robot_sensors, int robot_motors) {
+  rng_.seed_with(seed_);
+  wiring_.init(robot_sensors, robot_motors, rng_);  // draws nothing
+  // the controller's init draws first from the generator, then the wiring noise each step
+  controller_->init(wiring_.controller_sensors(), wiring_.controller_motors(), rng_);
+  x_ctrl_ = Eigen::VectorXd::Zero(wiring_.controller_sensors());
+  y_ctrl_ = Eigen::VectorXd::Zero(wiring_.controller_motors());
+  steps_ = 0;
+  resets_ = 0;
+  initialised_ = true;
+  if (!initial_state_file.empty()) restore_file(initial_state_file);
+}
+
+void AgentCore::report(const std::string& message) {
+  if (on_event)
+    on_event(message);
+  else
+    std::cerr << message << std::endl;
+}
+
+void AgentCore::step(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot) {
+  if (!initialised_) throw std::logic_error("agent: step() before init()");
+  if (x_robot.size() != wiring_.robot_sensors())
+    throw std::invalid_argument("agent: got " + std::to_string(x_robot.size()) + " sensor values, the robot has " +
+                                std::to_string(wiring_.robot_sensors()));
+  if (y_robot.size() != wiring_.robot_motors()) y_robot.resize(wiring_.robot_motors());
+  ++steps_;
+  if (!x_robot.allFinite()) {
+    // never feed NaN/Inf into the learning state
+    y_robot.setZero();
+    report("agent: non-finite sensor values at step " + std::to_string(steps_) +
+           "; the controller skipped this step, motors 0");
+    return;
+  }
+  wiring_.wire_sensors(x_robot, x_ctrl_);
+  controller_->step(x_ctrl_, y_ctrl_);
+  if (!y_ctrl_.allFinite() || !controller_->state_finite()) {
+    controller_->reset();
+    ++resets_;
+    y_ctrl_.setZero();
+    y_robot.setZero();
+    report(std::string("agent: controller '") + controller_->kind() + "' became non-finite at step " +
+           std::to_string(steps_) + "; controller reset to its initial state, motors 0 for this step");
+    return;
+  }
+  wiring_.wire_motors(y_ctrl_, y_robot);
+}
+
+std::vector<ParamDecl> AgentCore::parameters() const {
+  std::vector<ParamDecl> all = controller_->parameters();
+  for (const ParamDecl& d : wiring_.parameters()) all.push_back(d);
+  return all;
+}
+
+double AgentCore::get(const std::string& name) const {
+  if (controller_->has_parameter(name)) return controller_->get(name);
+  if (wiring_.has_parameter(name)) return wiring_.get(name);
+  std::string known;
+  for (const ParamDecl& d : parameters()) known += (known.empty() ? "" : ", ") + d.name;
+  throw std::invalid_argument("agent: unknown parameter '" + name + "'; known parameters: " + known);
+}
+
+void AgentCore::set(const std::string& name, double value) {
+  if (controller_->has_parameter(name)) return controller_->set(name, value);
+  if (wiring_.has_parameter(name)) return wiring_.set(name, value);
+  get(name);  // throws the unknown-parameter error
+}
+
+std::vector<std::string> AgentCore::internal_names() const {
+  std::vector<std::string> names = controller_->internal_names();
+  for (auto& n : wiring_.internal_names()) names.push_back(std::move(n));
+  return names;
+}
+
+Eigen::Index AgentCore::internal_count() const { return controller_->internal_count() + wiring_.internal_count(); }
+
+void AgentCore::internals(Eigen::VectorXd& out) const {
+  const Eigen::Index nc = controller_->internal_count();
+  const Eigen::Index total = nc + wiring_.internal_count();
+  if (out.size() != total) out.resize(total);
+  controller_->write_internals(out.data());
+  wiring_.write_internals(out, nc);
+}
+
+void AgentCore::store(std::ostream& out) const {
+  if (!initialised_) throw std::logic_error("agent: store() before init()");
+  controller_->store(out);
+  out << "agent_rng " << rng_.state() << "\n";
+  wiring_.store(out);
+}
+
+void AgentCore::restore(std::istream& in) {
+  if (!initialised_) throw std::logic_error("agent: restore() before init()");
+  controller_->restore(in);
+  std::string word;
+  std::uint64_t state = 0;
+  if (!(in >> word)) return;  // a bare controller file: keep the generator and the wiring as they are
+  if (word != "agent_rng" || !(in >> state))
+    throw std::runtime_error("agent state file: expected 'agent_rng <state>' after the controller state");
+  rng_.set_state(state);
+  wiring_.restore(in);
+}
+
+void AgentCore::store_file(const std::string& path) const {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("agent: cannot write the state file '" + path + "'");
+  store(out);
+  if (!out) throw std::runtime_error("agent: writing the state file '" + path + "' failed");
+}
+
+void AgentCore::restore_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("agent: cannot open the state file '" + path + "'");
+  try {
+    restore(in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+std::string parameter_list(const Controller& c) {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  bool first = true;
+  for (const ParamDecl& d : c.parameters()) {
+    s << (first ? "" : ", ") << d.name << " [" << d.min_value << ", " << d.max_value << "]";
+    first = false;
+  }
+  return s.str();
+}
+
+double number_in(const lpz::config::Node& node, double lo, double hi) {
+  const double v = node.as<double>();
+  if (!(v >= lo && v <= hi)) {
+    std::ostringstream s;
+    s << std::setprecision(17) << "value " << v << " is out of range; allowed [" << lo << ", " << hi << "]";
+    node.fail(s.str());
+  }
+  return v;
+}
+
+Wiring make_wiring(const std::optional<lpz::config::Node>& node) {
+  WiringConfig cfg;
+  if (!node) return Wiring(cfg);
+  node->expect_only({"kind", "noise", "strength", "tau", "id", "first", "second", "eps", "scale"});
+  if (auto k = node->find("kind")) {
+    try {
+      cfg.kind = parse_wiring_kind(k->as<std::string>());
+    } catch (const std::invalid_argument& e) {
+      k->fail(e.what());
+    }
+  }
+  if (auto k = node->find("noise")) {
+    try {
+      cfg.noise = parse_noise_kind(k->as<std::string>());
+    } catch (const std::invalid_argument& e) {
+      k->fail(e.what());
+    }
+  }
+  if (auto k = node->find("strength")) cfg.strength = number_in(*k, 0, 10);
+  if (auto k = node->find("tau")) cfg.tau = number_in(*k, 1e-6, 1);
+  if (auto k = node->find("eps")) cfg.eps = number_in(*k, 0, 1);
+  if (auto k = node->find("scale")) cfg.scale = number_in(*k, -1e6, 1e6);
+  if (auto k = node->find("id")) cfg.use_id = k->as<bool>();
+  if (auto k = node->find("first")) cfg.use_first = k->as<bool>();
+  if (auto k = node->find("second")) cfg.use_second = k->as<bool>();
+  if (cfg.kind == WiringKind::one_to_one) {
+    for (const char* key : {"id", "first", "second", "eps", "scale"})
+      if (auto k = node->find(key)) k->fail("only for wiring kind 'derivative'");
+  } else if (!cfg.use_id && !cfg.use_first && !cfg.use_second) {
+    node->fail("derivative wiring needs at least one of id, first, second");
+  }
+  return Wiring(cfg);
+}
+
+}  // namespace
+
+std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::uint64_t seed) {
+  const lpz::config::Node ctrl = entry["controller"];
+  ctrl.expect_only({"kind", "params", "state"});
+  const lpz::config::Node kind_node = ctrl["kind"];
+  const std::string kind = kind_node.as<std::string>();
+  std::unique_ptr<Controller> controller;
+  try {
+    controller = make_controller(kind);
+  } catch (const std::invalid_argument& e) {
+    kind_node.fail(e.what());
+  }
+  if (auto params = ctrl.find("params")) {
+    for (const std::string& key : params->keys()) {
+      const lpz::config::Node value = (*params)[key];
+      if (!controller->has_parameter(key))
+        value.fail("unknown parameter of controller '" + kind + "'; known: " + parameter_list(*controller));
+      try {
+        controller->set(key, value.as<double>());
+      } catch (const std::out_of_range&) {
+        const ParamDecl* d = nullptr;
+        for (const ParamDecl& p : controller->parameters())
+          if (p.name == key) d = &p;
+        std::ostringstream s;
+        s << std::setprecision(17) << "value " << value.as<double>() << " is out of range; allowed [" << d->min_value
+          << ", " << d->max_value << "]";
+        value.fail(s.str());
+      } catch (const std::invalid_argument& e) {
+        value.fail(e.what());
+      }
+    }
+  }
+  auto agent = std::make_unique<AgentCore>(std::move(controller), make_wiring(entry.find("wiring")), seed);
+  if (auto k = entry.find("internals_interval")) {
+    const int interval = k->as<int>();
+    if (interval < 1) k->fail("must be at least 1 (publish every k-th step)");
+    agent->internals_interval = interval;
+  }
+  if (auto k = ctrl.find("state")) agent->initial_state_file = k->as<std::string>();
+  return agent;
+}
+
+}  // namespace lpz::ctrl

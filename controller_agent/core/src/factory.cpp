@@ -1,0 +1,21 @@
+#include <stdexcept>
+
+#include "lpz/ctrl/controller.hpp"
+#include "lpz/ctrl/simple.hpp"
+#include "lpz/ctrl/sox.hpp"
+
+namespace lpz::ctrl {
+
+std::vector<std::string> controller_kinds() { return {"sox", "sine", "constant", "babbling"}; }
+
+std::unique_ptr<Controller> make_controller(const std::string& kind) {
+  if (kind == "sox") return std::make_unique<Sox>();
+  if (kind == "sine") return std::make_unique<SineController>();
+  if (kind == "constant") return std::make_unique<ConstantController>();
+  if (kind == "babbling") return std::make_unique<BabblingController>();
+  std::string known;
+  for (const auto& k : controller_kinds()) known += (known.empty() ? "" : ", ") + k;
+  throw std::invalid_argument("unknown controller kind '" + kind + "'; known kinds: " + known);
+}
+
+}  // namespace lpz::ctrl

@@ -1,0 +1,97 @@
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "offline.hpp"
+
+namespace {
+int run_offline(std::vector<std::string> args) {
+  args.insert(args.begin(), "offline");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return offline_main(static_cast<int>(argv.size()), argv.data());
+}
+std::vector<std::string> read_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+// CSV fields, with "quoted" fields that may hold commas.
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (char c : s) {
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      out.emplace_back();
+    else
+      out.back() += c;
+  }
+  return out;
+}
+std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
+}  // namespace
+
+TEST(Offline, CsvHeaderAndRowCount) {
+  const std::string csv = temp_path("offline_sox.csv");
+  ASSERT_EQ(run_offline({"--controller", "sox", "--world", "tanh", "--steps", "50", "--x0", "0.1,-0.2", "--seed",
+                         "1234", "--noise", "0", "--csv", csv}),
+            0);
+  const auto lines = read_lines(csv);
+  ASSERT_EQ(lines.size(), 51u);
+  const auto header = split(lines[0]);
+  // t, x[0..1], y[0..1], then the Sox internals A S C L h b R v_avg for n = m = 2
+  ASSERT_EQ(header.size(), 1u + 2 + 2 + (4 + 4 + 4 + 4 + 2 + 2 + 4 + 2));
+  EXPECT_EQ(header[0], "t");
+  EXPECT_EQ(header[1], "x[0]");
+  EXPECT_EQ(header[3], "y[0]");
+  EXPECT_EQ(header[5], "A[0,0]");
+  EXPECT_NE(lines[0].find(",\"A[0,1]\","), std::string::npos) << "names with a comma are quoted";
+  EXPECT_EQ(header.back(), "v_avg[1]");
+  const auto row0 = split(lines[1]);
+  ASSERT_EQ(row0.size(), header.size());
+  EXPECT_EQ(row0[0], "0");
+  EXPECT_EQ(std::stod(row0[1]), 0.1);  // row t holds the input x_t
+  EXPECT_EQ(std::stod(row0[3]), std::tanh(0.1));
+  EXPECT_EQ(row0[1], "0.10000000000000001");  // 17 significant digits
+  EXPECT_EQ(split(lines[50])[0], "49");
+}
+
+TEST(Offline, StoreThenLoadContinuesTheRun) {
+  const std::string full = temp_path("full.csv"), first = temp_path("first.csv"), second = temp_path("second.csv");
+  const std::string state = temp_path("state.txt");
+  ASSERT_EQ(run_offline({"--world", "short", "--steps", "40", "--csv", full, "--noise", "0.05"}), 0);
+  ASSERT_EQ(run_offline({"--world", "short", "--steps", "20", "--csv", first, "--noise", "0.05", "--store", state}), 0);
+  const auto f = read_lines(full), a = read_lines(first);
+  // continue from the last x of the first part: x_20 = y_19 on the ShortCircuit
+  const auto last = split(a.back());
+  ASSERT_EQ(run_offline({"--world", "short", "--steps", "20", "--csv", second, "--noise", "0.05", "--load", state,
+                         "--x0", last[3] + "," + last[4]}),
+            0);
+  const auto b = read_lines(second);
+  ASSERT_EQ(b.size(), 21u);
+  for (std::size_t i = 1; i < b.size(); ++i) {
+    auto expected = split(f[20 + i]), got = split(b[i]);
+    expected.erase(expected.begin());
+    got.erase(got.begin());
+    ASSERT_EQ(expected, got) << "row " << i;
+  }
+}
+
+TEST(Offline, BadArgumentsFailWithNonZero) {
+  const std::string csv = temp_path("bad.csv");
+  EXPECT_NE(run_offline({"--controller", "nope", "--csv", csv}), 0);
+  EXPECT_NE(run_offline({"--world", "moon", "--csv", csv}), 0);
+  EXPECT_NE(run_offline({"--set", "epsC=abc", "--csv", csv}), 0);
+  EXPECT_NE(run_offline({"--set", "epsC=99", "--csv", csv}), 0);
+  EXPECT_NE(run_offline({"--world", "rot", "--n", "3", "--csv", csv}), 0);
+  EXPECT_NE(run_offline({"--x0", "0.1,x", "--csv", csv}), 0);
+  EXPECT_NE(run_offline({"--steps", "5"}), 0);  // --csv is required
+}
