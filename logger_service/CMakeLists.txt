@@ -43,3 +43,11 @@ endif()
 add_executable(lpz_logstore_bench bench/logstore_bench.cpp)
 target_link_libraries(lpz_logstore_bench PRIVATE lpz_logstore benchmark::benchmark)
 lpz_warnings(lpz_logstore_bench)
+
+# --- scripts/plot.py tests (Debian's python3 with python3-matplotlib/-numpy);
+# the fixture database is written by `lpz_log demo`.
+add_test(NAME plot_py
+  COMMAND /usr/bin/python3 -m unittest -v test_plot
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/core/test)
+set_tests_properties(plot_py PROPERTIES LABELS "unit"
+  ENVIRONMENT "LPZ_LOG=$<TARGET_FILE:lpz_log>;MPLBACKEND=Agg")

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <atomic>
 #include <fstream>
 #include <thread>
 
@@ -296,6 +297,67 @@ TEST(StoreOpen, LockedDatabaseIsReported) {
 TEST(StoreOpen, MissingDirectoryIsReported) {
   const auto message = open_error("/nonexistent/dir/run.sqlite");
   EXPECT_NE(message.find("/nonexistent/dir/run.sqlite"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace lpz::log
+
+namespace lpz::log {
+namespace {
+
+// Load: 50 robots x 64 channels plus internals for 200 steps, appended from
+// 5 threads while a timer flushes; every count must match afterwards.
+TEST(StoreLoad, FiftyRobotsCountsMatch) {
+  test::TempDir dir;
+  const auto path = dir.file("load.sqlite");
+  constexpr int kRobots = 50;
+  constexpr uint64_t kSteps = 200;
+  std::vector<int64_t> sources;
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run(example_metadata());
+    std::vector<std::string> x, c;
+    for (int i = 0; i < 64; ++i) x.push_back("x[" + std::to_string(i) + "]");
+    for (int i = 0; i < 128; ++i) c.push_back("C[" + std::to_string(i / 16) + "," + std::to_string(i % 16) + "]");
+    for (int r = 0; r < kRobots; ++r) {
+      sources.push_back(store.add_source(run, "sensors", "r" + std::to_string(r), x));
+      sources.push_back(store.add_source(run, "internals", "a" + std::to_string(r), c, {2, ""}));
+    }
+    std::atomic<bool> done{false};
+    std::thread flusher([&] {
+      while (!done) {
+        store.flush();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+    std::vector<std::thread> producers;
+    for (int t = 0; t < 5; ++t) {
+      producers.emplace_back([&, t] {
+        std::vector<double> values(128, 0.25);
+        for (uint64_t step = 0; step < kSteps; ++step) {
+          for (std::size_t k = static_cast<std::size_t>(t); k < sources.size(); k += 5) {
+            const bool internals = k % 2 == 1;
+            if (internals && step % 2 != 0) continue;  // internals every 2nd step
+            store.append(sources[k], step, 0.01 * static_cast<double>(step), values.data(),
+                         internals ? 128 : 64);
+          }
+        }
+      });
+    }
+    for (auto& p : producers) p.join();
+    done = true;
+    flusher.join();
+    for (const auto& report : store.report()) {
+      EXPECT_TRUE(report.stats.lossless()) << report.kind << ":" << report.name;
+    }
+  }
+  EXPECT_EQ(query_int(path, "SELECT count(*) FROM sources WHERE received = "
+                            "CASE kind WHEN 'sensors' THEN 200 ELSE 100 END AND gaps = 0"),
+            2 * kRobots);
+  for (int r = 0; r < kRobots; r += 7) {
+    EXPECT_EQ(query_int(path, "SELECT count(*) FROM \"sensors_r" + std::to_string(r) + "\""), 200);
+    EXPECT_EQ(query_int(path, "SELECT count(*) FROM \"internals_a" + std::to_string(r) + "\""), 100);
+  }
 }
 
 }  // namespace
