@@ -44,10 +44,12 @@ add_executable(lpz_logstore_bench bench/logstore_bench.cpp)
 target_link_libraries(lpz_logstore_bench PRIVATE lpz_logstore benchmark::benchmark)
 lpz_warnings(lpz_logstore_bench)
 
-# --- scripts/plot.py tests (Debian's python3 with python3-matplotlib/-numpy);
-# the fixture database is written by `lpz_log demo`.
-add_test(NAME plot_py
-  COMMAND /usr/bin/python3 -m unittest -v test_plot
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/core/test)
-set_tests_properties(plot_py PROPERTIES LABELS "unit"
-  ENVIRONMENT "LPZ_LOG=$<TARGET_FILE:lpz_log>;MPLBACKEND=Agg")
+# --- Python tests: scripts/plot.py (Debian's python3 with python3-matplotlib
+# and -numpy) and the lpz_log command line; fixtures come from `lpz_log demo`.
+foreach(suite test_plot test_lpz_log)
+  add_test(NAME logger_${suite}
+    COMMAND /usr/bin/python3 -m unittest -v ${suite}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/core/test)
+  set_tests_properties(logger_${suite} PROPERTIES LABELS "unit"
+    ENVIRONMENT "LPZ_LOG=$<TARGET_FILE:lpz_log>;MPLBACKEND=Agg")
+endforeach()

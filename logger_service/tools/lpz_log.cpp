@@ -2,7 +2,8 @@
 //   lpz_log info   --db run.sqlite
 //   lpz_log check  --db run.sqlite [--run N]
 //   lpz_log export --db run.sqlite [--run N] --format csv|guilogger --out DIR
-//   lpz_log demo   --db demo.sqlite [--steps N]   (a synthetic run, to try the tools)
+//   lpz_log demo   --db demo.sqlite [--steps N] [--drop K]
+//       a synthetic run to try the tools; --drop K loses every K-th sensor frame
 // Exit status: 0 fine, 1 check found losses or damage, 2 bad input.
 #include <CLI/CLI.hpp>
 
@@ -96,7 +97,7 @@ int print_check(const Reader& reader, int64_t run) {
 // A small deterministic run shaped like the default experiment: robot sc0
 // (4 sensors, 2 motors), agent ag0 driving it with a 2x4 matrix C and a
 // bias vector h, one parameter change, one event.
-void write_demo(const std::string& path, uint64_t steps) {
+void write_demo(const std::string& path, uint64_t steps, uint64_t drop_every) {
   auto store = lpz::log::Store::open(path);
   lpz::log::RunMetadata meta;
   meta.name = "demo";
@@ -123,7 +124,7 @@ void write_demo(const std::string& path, uint64_t steps) {
     for (std::size_t k = 0; k < 8; ++k) c.push_back(std::cos(0.3 * t + static_cast<double>(k)) * (1 - std::exp(-t)));
     c.push_back(0.1 * std::sin(t));
     c.push_back(-0.1 * std::sin(t));
-    store.append(sensors, step, t, x);
+    if (drop_every == 0 || step % drop_every != drop_every - 1) store.append(sensors, step, t, x);
     store.append(motors, step, t, y);
     store.append(agent, step, t, c);
     if (step == steps / 2) {
@@ -162,6 +163,8 @@ int main(int argc, char** argv) {
   auto* demo = app.add_subcommand("demo", "write a small synthetic run (to try the tools)");
   demo->add_option("--db", db, "database to write (appends a run)")->required();
   demo->add_option("--steps", steps, "steps to record");
+  uint64_t drop_every = 0;
+  demo->add_option("--drop", drop_every, "lose every K-th sensor frame (to see check fail)");
 
   try {
     app.parse(argc, argv);
@@ -171,7 +174,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*demo) {
-      write_demo(db, steps);
+      write_demo(db, steps, drop_every);
       std::cout << db << "\n";
       return 0;
     }
