@@ -30,12 +30,14 @@ class ForeignRayCallback : public btCollisionWorld::ClosestRayResultCallback {
 
 double IrSensor::read(const btCollisionWorld& world) const {
   const btTransform& t = body->getWorldTransform();
-  const btVector3 from = t * origin;
-  const btVector3 to = from + t.getBasis() * direction * range;
+  const btVector3 dir = t.getBasis() * direction;
+  const btVector3 from = t * origin - dir * kInset;
+  const btVector3 to = t * origin + dir * range;
   ForeignRayCallback hit(from, to, owner);
   world.rayTest(from, to, hit);
   if (!hit.hasHit()) return 0.0;
-  return 1.0 - hit.m_closestHitFraction;  // fraction of the range: 1 touching, 0 at the range
+  const double distance = hit.m_closestHitFraction * (range + kInset) - kInset;
+  return clip(1.0 - distance / range, 0.0, 1.0);  // 1 touching, 0 at the range
 }
 
 double axis_orientation(const btRigidBody& body, int axis) {

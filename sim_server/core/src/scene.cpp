@@ -51,6 +51,13 @@ Scene::Scene(const WorldParams& params) : params_(params) {
   info.m_erp2 = params.erp;
   info.m_globalCfm = params.cfm;
   info.m_numIterations = params.solver_iterations;
+  // Soft contacts (from the materials' hardness) work as in ODE only when the position error
+  // stays in the velocity solve: with split impulses a pressed contact sinks past the split
+  // threshold and then reports a velocity into the obstacle that never happens.
+  info.m_splitImpulse = false;
+  // Two friction directions per contact (as ODE's pyramid): with Bullet's default single one a
+  // stalled wheel alternates between sticking and spinning from one step to the next.
+  info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
   // Bodies at rest are not put to sleep: a robot must react to a motor command at any time.
 }
 

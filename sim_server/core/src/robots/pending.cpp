@@ -5,7 +5,6 @@ namespace lpz::sim::robots {
 namespace {
 [[noreturn]] void pending(const Node& node) { node["kind"].fail("this robot kind is not implemented yet"); }
 }  // namespace
-std::unique_ptr<RobotSpec> parse_two_wheeled(const Node& node) { pending(node); }
 std::unique_ptr<RobotSpec> parse_four_wheeled(const Node& node) { pending(node); }
 std::unique_ptr<RobotSpec> parse_barrel(const Node& node) { pending(node); }
 std::unique_ptr<RobotSpec> parse_spherical(const Node& node) { pending(node); }

@@ -15,6 +15,9 @@ struct IrSensor {
   btVector3 direction{1, 0, 0};  // in the body frame, unit
   double range = 1.0;            // [m]
   int owner = 0;
+  // The ray is cast from this far behind the origin, so that an obstacle pressed a little into
+  // the robot's surface (soft contacts) still reads 1 instead of vanishing from the ray.
+  static constexpr double kInset = 0.05;
 
   double read(const btCollisionWorld& world) const;
 };
