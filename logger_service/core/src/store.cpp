@@ -55,7 +55,8 @@ std::string create_sql(const std::string& table, const std::vector<std::string>&
 
 class Store::Impl {
  public:
-  explicit Impl(sql::Database database) : db_(std::move(database)) {}
+  Impl(sql::Database database, sql::Database checkpointer)
+      : db_(std::move(database)), checkpointer_(std::move(checkpointer)) {}
 
   ~Impl() {
     try {
@@ -175,8 +176,14 @@ class Store::Impl {
   }
 
   void flush() {
-    std::lock_guard lock(mutex_);
-    commit();
+    {
+      std::lock_guard lock(mutex_);
+      commit();
+    }
+    // Copy the WAL into the database file from a second connection, outside
+    // the append lock: appends go on meanwhile instead of stalling.
+    std::lock_guard lock(checkpoint_mutex_);
+    checkpointer_.exec("PRAGMA wal_checkpoint(PASSIVE)");
   }
 
   void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json) {
@@ -328,6 +335,8 @@ class Store::Impl {
   }
 
   sql::Database db_;
+  sql::Database checkpointer_;
+  std::mutex checkpoint_mutex_;
   mutable std::mutex mutex_;
   std::unordered_map<int64_t, Source> sources_;
   std::optional<sql::Statement> insert_gap_, update_counters_;
@@ -365,7 +374,12 @@ Store Store::open(const std::string& path) {
     schema::create(db);
     db.exec("COMMIT");
     sqlite3_busy_timeout(db.handle(), 5000);
-    return Store(std::make_unique<Impl>(std::move(db)));
+    // Checkpoints run from flush() on their own connection; the automatic
+    // one (in the appending thread) is only a safety net against a WAL that
+    // grows without bound when nobody calls flush().
+    db.exec("PRAGMA wal_autocheckpoint = 20000");
+    sql::Database checkpointer(path, sql::Database::Mode::read_write_create);
+    return Store(std::make_unique<Impl>(std::move(db), std::move(checkpointer)));
   } catch (const sql::Error& e) {
     if (is_busy(e.code())) {
       throw std::runtime_error(path + ": database is locked by another process (another logger "
