@@ -5,6 +5,9 @@ add_library(lpz_controllers STATIC
   core/src/linalg.cpp
   core/src/controller.cpp
   core/src/sox.cpp
+  core/src/sos.cpp
+  core/src/invertmotornstep.cpp
+  core/src/dep.cpp
   core/src/simple.cpp
   core/src/factory.cpp
   core/src/wiring.cpp
@@ -19,6 +22,7 @@ add_executable(lpz_controllers_test
   core/test/drand48_test.cpp
   core/test/linalg_test.cpp
   core/test/sox_test.cpp
+  core/test/controllers_test.cpp
   core/test/wiring_test.cpp
   core/test/agent_core_test.cpp)
 # offline.cpp is compiled into the test too (its CSV output is tested).

@@ -1,15 +1,21 @@
 #include <stdexcept>
 
 #include "lpz/ctrl/controller.hpp"
+#include "lpz/ctrl/dep.hpp"
+#include "lpz/ctrl/invertmotornstep.hpp"
+#include "lpz/ctrl/sos.hpp"
 #include "lpz/ctrl/simple.hpp"
 #include "lpz/ctrl/sox.hpp"
 
 namespace lpz::ctrl {
 
-std::vector<std::string> controller_kinds() { return {"sox", "sine", "constant", "babbling"}; }
+std::vector<std::string> controller_kinds() { return {"sox", "sos", "invertmotornstep", "dep", "sine", "constant", "babbling"}; }
 
 std::unique_ptr<Controller> make_controller(const std::string& kind) {
   if (kind == "sox") return std::make_unique<Sox>();
+  if (kind == "sos") return std::make_unique<Sos>();
+  if (kind == "invertmotornstep") return std::make_unique<InvertMotorNStep>();
+  if (kind == "dep") return std::make_unique<Dep>();
   if (kind == "sine") return std::make_unique<SineController>();
   if (kind == "constant") return std::make_unique<ConstantController>();
   if (kind == "babbling") return std::make_unique<BabblingController>();
