@@ -95,6 +95,9 @@ class UartGlue {
     flags &= ~static_cast<std::uint32_t>(AVR_UART_FLAG_POLL_SLEEP | AVR_UART_FLAG_STDIO);
     avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
     input_ = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    for (avr_io_t* io = avr->io_port; io; io = io->next) {
+      if (io->irq_ioctl_get == AVR_IOCTL_UART_GETIRQ('0')) uart_ = reinterpret_cast<avr_uart_t*>(io);
+    }
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), &UartGlue::onOutput, this);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), &UartGlue::onXon, this);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), &UartGlue::onXoff, this);
@@ -124,6 +127,17 @@ class UartGlue {
     }
     while (to_host_.size() > kMaxPending) to_host_.pop_front();
     return true;
+  }
+
+  // simavr 1.6 times a byte as 1 + UCSZ data bits + 1 parity + stop bits, with UCSZ read from the
+  // register UBRRH shares with UCSRC (0 after the firmware writes UBRRH = 0: 5 data bits), and takes U2X
+  // only as it was when UBRR was written. Put the real 8N1 timing back: 10 bit times per byte.
+  void correctLineTiming(avr_t* avr) {
+    if (!uart_) return;
+    const unsigned ubrr = avr->data[uart_->ubrrl.reg] | ((avr->data[uart_->ubrrh.reg] & 0x0Fu) << 8);
+    const bool u2x = (avr->data[uart_->u2x.reg] >> uart_->u2x.bit) & 1u;
+    const avr_cycle_count_t wanted = 10ull * (ubrr + 1) * (u2x ? 8 : 16);
+    if (uart_->cycles_per_byte != wanted) uart_->cycles_per_byte = wanted;
   }
 
   std::uint64_t rxBytes() const { return rx_bytes_; }
@@ -157,6 +171,7 @@ class UartGlue {
   LineNoise& to_host_noise_;
   LineNoise& to_board_noise_;
   avr_irq_t* input_ = nullptr;
+  avr_uart_t* uart_ = nullptr;
   bool xon_ = false;
   std::deque<std::uint8_t> to_board_;
   std::deque<std::uint8_t> to_host_;
@@ -250,7 +265,9 @@ bool configureEeprom(avr_t* avr, const Options& options) {
   avr_eeprom_desc_t desc{};
   desc.offset = 0;
   desc.size = sizeof config;
-  if (avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &desc) == 0 && desc.ee) std::memcpy(&config, desc.ee, sizeof config);
+  // simavr 1.6's avr_ioctl returns -1 even when the EEPROM handled the call: judge by the data instead.
+  avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &desc);
+  if (desc.ee) std::memcpy(&config, desc.ee, sizeof config);
   if (config.magic != ECB_CONFIG_MAGIC) {  // erased: start from the documented defaults
     config = ecb_config_t{};
     config.baud[0] = 0x00; config.baud[1] = 0x96;  // 38400
@@ -265,7 +282,11 @@ bool configureEeprom(avr_t* avr, const Options& options) {
   if (options.motors) config.motors = static_cast<std::uint8_t>(options.motors);
   if (options.sensors) config.sensors = static_cast<std::uint8_t>(options.sensors);
   desc.ee = reinterpret_cast<std::uint8_t*>(&config);
-  return avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &desc) == 0;
+  avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &desc);
+  avr_eeprom_desc_t check{};
+  check.size = sizeof config;
+  avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &check);
+  return check.ee && std::memcmp(check.ee, &config, sizeof config) == 0;
 }
 
 void writeStatus(const std::string& path, avr_t* avr, const PlantLoop& plant, const UartGlue& glue,
@@ -357,6 +378,7 @@ int run(const Options& options) {
         continue;
       }
     }
+    glue.correctLineTiming(avr);
     const avr_cycle_count_t target = avr->cycle + slice;
     while (avr->cycle < target) {
       const int state = avr_run(avr);

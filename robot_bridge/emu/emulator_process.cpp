@@ -1,5 +1,6 @@
 #include "emulator_process.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -55,6 +56,13 @@ bool EmulatorProcess::start(std::chrono::milliseconds ready_timeout) {
   if (pid_ == 0) {
     prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive a crashed test
     if (getppid() != parent) _exit(127);
+    if (!options_.log_file.empty()) {
+      const int log = ::open(options_.log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+      if (log >= 0) {
+        dup2(log, STDOUT_FILENO);
+        dup2(log, STDERR_FILENO);
+      }
+    }
     execv(argv[0], argv.data());
     _exit(127);
   }

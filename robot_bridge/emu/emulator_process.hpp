@@ -31,6 +31,7 @@ struct EmulatorOptions {
   std::string firmware;     // path of firmware.elf
   std::string pty_link;     // symlink the emulator creates
   std::string status_file;  // where it writes its status line
+  std::string log_file;     // its stdout and stderr (empty: inherited)
   std::vector<std::string> extra_args;  // e.g. {"--free"}, {"--baud", "115200"}
 };
 

@@ -25,9 +25,9 @@ void uart_init(uint32_t baud) {
   const uint16_t ubrr = (uint16_t)(F_CPU / (8UL * baud) - 1);
   /* UBRRH shares its address with UCSRC (URSEL picks one). Write it explicitly with URSEL = 0: simavr
    * does not emulate URSEL, and UCSRC is left at its reset value, which already is 8N1. */
+  UCSRA = (1 << U2X); /* before UBRR: simavr derives the bit time when UBRRL is written */
   UBRRH = (uint8_t)(ubrr >> 8);
   UBRRL = (uint8_t)ubrr;
-  UCSRA = (1 << U2X);
   UCSRB = (1 << RXEN) | (1 << TXEN) | (1 << RXCIE);
 }
 
