@@ -61,17 +61,24 @@ double WheelMotor::speed_sensor() const {
   return rate / speed_;
 }
 
-double Pid::force(double target, double position, double dt) {
-  if (!started_) reset(position);
+double Pid::speed(double target, double position, double dt) {
+  if (!started_) last_ = position, started_ = true;
   const double error = target - position;
   integral_ = clip(integral_ + dt * error * ki_, -0.5, 0.5);
   const double derivative = clip(-(position - last_) / dt * kd_, -0.9, 0.9);
   last_ = position;
-  return clip(power_ * (error + integral_ + derivative), -power_, power_);
+  return gain_ * (error + integral_ + derivative);
 }
 
-HingeServo::HingeServo(btHingeConstraint* hinge, double range_neg, double range_pos, double centre, Pid pid)
-    : hinge_(hinge), range_neg_(range_neg), range_pos_(range_pos), centre_(centre), pid_(pid) {
+namespace {
+// Joint speeds beyond this many ranges per second are not commanded (a full swing in 0.1 s).
+constexpr double kMaxRangesPerSecond = 10;
+double speed_limit(double v) { return clip(v, -kMaxRangesPerSecond, kMaxRangesPerSecond); }
+}  // namespace
+
+HingeServo::HingeServo(btHingeConstraint* hinge, double range_neg, double range_pos, double centre, double power,
+                       Pid pid)
+    : hinge_(hinge), range_neg_(range_neg), range_pos_(range_pos), centre_(centre), power_(power), pid_(pid) {
   hinge_->setLimit(centre - 1.3 * range_neg, centre + 1.3 * range_pos, 0.9, 0.3, 1.0);
 }
 
@@ -83,21 +90,20 @@ double HingeServo::position() const {
 }
 
 void HingeServo::actuate(double dt) {
-  const double torque = pid_.force(y_, position(), dt);
-  btRigidBody& a = hinge_->getRigidBodyA();
-  btRigidBody& b = hinge_->getRigidBodyB();
-  const btVector3 axis = a.getWorldTransform().getBasis() * hinge_->getAFrame().getBasis().getColumn(2);
-  // The hinge angle grows when B turns about A's axis; the reaction goes to A.
-  b.applyTorque(axis * torque);
-  a.applyTorque(-axis * torque);
+  const double p = position();
+  const double range = p >= 0 ? range_pos_ : range_neg_;
+  // The motor turns A relative to B, the direction in which Bullet's hinge angle grows.
+  hinge_->enableAngularMotor(true, speed_limit(pid_.speed(y_, p, dt)) * range, power_ * dt);
 }
 
-SliderServo::SliderServo(btSliderConstraint* slider, double range, Pid pid)
-    : slider_(slider), range_(range), pid_(pid) {
+SliderServo::SliderServo(btSliderConstraint* slider, double range, double power, Pid pid)
+    : slider_(slider), range_(range), power_(power), pid_(pid) {
   slider_->setLowerLinLimit(-1.3 * range);
   slider_->setUpperLinLimit(1.3 * range);
   slider_->setLowerAngLimit(0);
   slider_->setUpperAngLimit(0);
+  slider_->setPoweredLinMotor(true);
+  slider_->setMaxLinMotorForce(power);
 }
 
 double SliderServo::position() const {
@@ -107,21 +113,19 @@ double SliderServo::position() const {
 }
 
 void SliderServo::actuate(double dt) {
-  const double force = pid_.force(y_, position(), dt);
-  // btSliderConstraint hides the non-const body getters of its base.
-  btTypedConstraint& joint = *slider_;
-  btRigidBody& hull = joint.getRigidBodyA();
-  btRigidBody& mass = joint.getRigidBodyB();
-  const btVector3 axis = hull.getWorldTransform().getBasis() * slider_->getFrameOffsetA().getBasis().getColumn(0);
-  mass.applyCentralForce(axis * force);
-  // The reaction acts on the hull where the mass is, so the pair exerts no net torque.
-  hull.applyForce(-axis * force, mass.getCenterOfMassPosition() - hull.getCenterOfMassPosition());
+  slider_->setTargetLinMotorVelocity(speed_limit(pid_.speed(y_, position(), dt)) * range_);
 }
 
-UniversalServo::UniversalServo(btUniversalConstraint* joint, double range, Pid pid1, Pid pid2)
-    : joint_(joint), range_(range), pid1_(pid1), pid2_(pid2) {
+UniversalServo::UniversalServo(btUniversalConstraint* joint, double range, double power, Pid pid)
+    : joint_(joint), range_(range), power_(power), pid_{pid, pid} {
   joint_->setLowerLimit(-1.3 * range, -1.3 * range);
   joint_->setUpperLimit(1.3 * range, 1.3 * range);
+  // Angle 1 is the 6-dof joint's rotation about its z axis (index 2), angle 2 about y (index 1).
+  for (int i : {1, 2}) {
+    auto* motor = joint_->getRotationalLimitMotor(i);
+    motor->m_enableMotor = true;
+    motor->m_maxMotorForce = power_;
+  }
 }
 
 double UniversalServo::position(int axis) const {
@@ -130,13 +134,10 @@ double UniversalServo::position(int axis) const {
 }
 
 void UniversalServo::actuate(double dt) {
-  joint_->calculateTransforms();
-  // Angle 1 turns about the 6-dof frame's z axis, angle 2 about its y axis.
-  const double t1 = pid1_.force(y1_, joint_->getAngle1() / range_, dt);
-  const double t2 = pid2_.force(y2_, joint_->getAngle2() / range_, dt);
-  const btVector3 torque = joint_->getAxis(2) * t1 + joint_->getAxis(1) * t2;
-  joint_->getRigidBodyB().applyTorque(torque);
-  joint_->getRigidBodyA().applyTorque(-torque);
+  for (int a = 0; a < 2; ++a) {
+    const double v = speed_limit(pid_[a].speed(y_[a], position(a), dt)) * range_;
+    joint_->getRotationalLimitMotor(a == 0 ? 2 : 1)->m_targetVelocity = v;
+  }
 }
 
 }  // namespace lpz::sim

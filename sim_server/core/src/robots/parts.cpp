@@ -4,10 +4,14 @@ namespace lpz::sim::robots {
 
 btHingeConstraint* add_hinge(Scene& scene, btRigidBody& child, btRigidBody& parent, const btVector3& pivot,
                              const btVector3& axis) {
-  const btTransform& c = child.getWorldTransform();
-  const btTransform& p = parent.getWorldTransform();
-  auto hinge = std::make_unique<btHingeConstraint>(child, parent, c.invXform(pivot), p.invXform(pivot),
-                                                   c.getBasis().transpose() * axis, p.getBasis().transpose() * axis);
+  // One world frame (z = the axis) seen from both bodies: the hinge angle is 0 in the built pose
+  // even when the bodies are turned against each other (armband).
+  btVector3 z = axis.normalized(), x, y;
+  btPlaneSpace1(z, x, y);
+  const btMatrix3x3 basis(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z());
+  const btTransform frame(basis, pivot);
+  auto hinge = std::make_unique<btHingeConstraint>(child, parent, child.getWorldTransform().inverse() * frame,
+                                                   parent.getWorldTransform().inverse() * frame);
   return scene.add_constraint(std::move(hinge));
 }
 

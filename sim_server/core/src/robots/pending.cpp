@@ -6,10 +6,5 @@ namespace {
 [[noreturn]] void pending(const Node& node) { node["kind"].fail("this robot kind is not implemented yet"); }
 }  // namespace
 std::unique_ptr<RobotSpec> parse_four_wheeled(const Node& node) { pending(node); }
-std::unique_ptr<RobotSpec> parse_barrel(const Node& node) { pending(node); }
-std::unique_ptr<RobotSpec> parse_spherical(const Node& node) { pending(node); }
-std::unique_ptr<RobotSpec> parse_spherical_ir(const Node& node) { pending(node); }
-std::unique_ptr<RobotSpec> parse_planar_snake(const Node& node) { pending(node); }
-std::unique_ptr<RobotSpec> parse_armband(const Node& node) { pending(node); }
 std::unique_ptr<RobotSpec> parse_rocking_stamper(const Node& node) { pending(node); }
 }  // namespace lpz::sim::robots

@@ -39,17 +39,21 @@ class WheelMotor {
   double speed_, max_torque_, y_ = 0;
 };
 
-// The reference's PID (ode_robots/motors/pid): P on the error, I clipped to +-0.5, D on the
-// position change clipped to +-0.9, all in units of the normalised position, force = power
-// times their sum clipped to +-power.
+// A PID law in the units of the normalised joint position (the range maps to +-1), as in the
+// reference (ode_robots/motors/pid): P on the error, I summed and clipped to +-0.5, D on the
+// position change clipped to +-0.9. Its output is a speed command [range/s]: the servos below
+// drive Bullet's joint motors at that speed with at most `power` force or torque (the
+// reference's velocity servos, OneAxisServoVel). Bullet's motors are implicit, so this stays
+// stable for light links at 100 Hz where explicit PID torques oscillate. With a speed output
+// the D term feeds the last speed back (gain * kd must stay well below 1); the motor itself
+// damps, so the robots use kd = 0.
 class Pid {
  public:
-  Pid(double power, double ki, double kd) : power_(power), ki_(ki), kd_(kd) {}
-  double force(double target, double position, double dt);
-  void reset(double position) { integral_ = 0, last_ = position, started_ = true; }
+  explicit Pid(double gain = 20, double ki = 0, double kd = 0) : gain_(gain), ki_(ki), kd_(kd) {}
+  double speed(double target, double position, double dt);
 
  private:
-  double power_, ki_, kd_;
+  double gain_, ki_, kd_;
   double integral_ = 0, last_ = 0;
   bool started_ = false;
 };
@@ -58,7 +62,7 @@ class Pid {
 // the centre, range_pos above); the joint's stops are at 1.3 x the range.
 class HingeServo {
  public:
-  HingeServo(btHingeConstraint* hinge, double range_neg, double range_pos, double centre, Pid pid);
+  HingeServo(btHingeConstraint* hinge, double range_neg, double range_pos, double centre, double power, Pid pid = Pid());
   void set(double y) { y_ = y; }
   void actuate(double dt);
   double angle() const;     // [rad]
@@ -66,7 +70,7 @@ class HingeServo {
 
  private:
   btHingeConstraint* hinge_;
-  double range_neg_, range_pos_, centre_;
+  double range_neg_, range_pos_, centre_, power_;
   Pid pid_;
   double y_ = 0;
 };
@@ -74,14 +78,14 @@ class HingeServo {
 // A servo along a slider (a mass on an axis inside a hull): target y * range.
 class SliderServo {
  public:
-  SliderServo(btSliderConstraint* slider, double range, Pid pid);
+  SliderServo(btSliderConstraint* slider, double range, double power, Pid pid = Pid());
   void set(double y) { y_ = y; }
   void actuate(double dt);
   double position() const;  // normalised
 
  private:
   btSliderConstraint* slider_;
-  double range_;
+  double range_, power_;
   Pid pid_;
   double y_ = 0;
 };
@@ -89,16 +93,16 @@ class SliderServo {
 // Two orthogonal servos on a universal joint (the Rocking Stamper's pole).
 class UniversalServo {
  public:
-  UniversalServo(btUniversalConstraint* joint, double range, Pid pid1, Pid pid2);
-  void set(double y1, double y2) { y1_ = y1, y2_ = y2; }
+  UniversalServo(btUniversalConstraint* joint, double range, double power, Pid pid = Pid());
+  void set(double y1, double y2) { y_[0] = y1, y_[1] = y2; }
   void actuate(double dt);
-  double position(int axis) const;
+  double position(int axis) const;  // normalised
 
  private:
   btUniversalConstraint* joint_;
-  double range_;
-  Pid pid1_, pid2_;
-  double y1_ = 0, y2_ = 0;
+  double range_, power_;
+  Pid pid_[2];
+  double y_[2] = {0, 0};
 };
 
 }  // namespace lpz::sim
