@@ -5,6 +5,8 @@ Time series of chosen channels:
     plot.py --db runs/x.sqlite --source sensors:sc0 --channels 'x[*]' --out plot.png
 Matrix heat map over time (rows = matrix elements, like matrixviz):
     plot.py --db runs/x.sqlite --source internals:ag0 --heatmap 'C[*]' --out heat.png
+The matrix itself at one time (matrixviz's view), below its heat map:
+    plot.py --db runs/x.sqlite --source internals:ag0 --heatmap 'C[*]' --snapshot 2.5 --out C.png
 Several runs / databases overlaid (sweeps):
     plot.py --db a.sqlite --db b.sqlite --source sensors:sc0 --channels 'x[0..3]' --out sweep.png
 What is in a database:
@@ -255,14 +257,48 @@ def plot_heatmap(fig, ax, sel, t_from=None, t_to=None):
     fig.colorbar(image, ax=ax, label="value")
 
 
-def make_figure(series, heatmaps, title, t_from, t_to):
-    panels = (1 if series else 0) + len(heatmaps)
+def matrix_at(sel, when):
+    """The matched matrix elements M[i,j] at the frame nearest to `when`, as a 2-D array."""
+    cells = {}
+    for name in sel.channels:
+        m = _INDEXED.match(name)
+        index = m["index"].split(",") if m else []
+        if len(index) != 2:
+            raise UserError("--snapshot needs matrix channels like C[i,j]; '%s' is not one" % name)
+        cells[(int(index[0]), int(index[1]))] = name
+    frame = int(np.argmin(np.abs(sel.time - when)))
+    rows = 1 + max(i for i, _ in cells)
+    cols = 1 + max(j for _, j in cells)
+    grid = np.full((rows, cols), np.nan)
+    for (i, j), name in cells.items():
+        grid[i, j] = sel.values[name][frame]
+    return grid, float(sel.time[frame])
+
+
+def plot_snapshot(fig, ax, sel, when):
+    """The matrix itself at one time, as the reference's matrixviz shows it."""
+    grid, t = matrix_at(sel, when)
+    finite = np.abs(grid[np.isfinite(grid)])
+    limit = float(finite.max()) if finite.size and finite.max() > 0 else 1.0
+    image = ax.imshow(grid, interpolation="nearest", cmap="RdBu_r", vmin=-limit, vmax=limit)
+    ax.set_xticks(range(0, grid.shape[1], max(1, grid.shape[1] // 16)))
+    ax.set_yticks(range(0, grid.shape[0], max(1, grid.shape[0] // 16)))
+    ax.set_xlabel("column j")
+    ax.set_ylabel("row i")
+    ax.set_title("%s at sim time %.3f s" % (sel.label, t), fontsize="small")
+    fig.colorbar(image, ax=ax, label="value")
+
+
+def make_figure(series, heatmaps, title, t_from, t_to, snapshot=None):
+    panels = (1 if series else 0) + len(heatmaps) * (2 if snapshot is not None else 1)
     fig, axes = plt.subplots(panels, 1, figsize=(11, 3.6 * panels + 0.6), squeeze=False)
     axes = list(axes[:, 0])
     if series:
         plot_series(axes.pop(0), series, t_from, t_to)
     for sel in heatmaps:
         plot_heatmap(fig, axes.pop(0), sel, t_from, t_to)
+        if snapshot is not None:
+            plot_snapshot(fig, axes.pop(0), sel, snapshot)
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -291,6 +327,8 @@ def parse_args(argv):
                    help="heat map (elements vs time) of these patterns")
     p.add_argument("--from", dest="t_from", type=float, help="start of the time range [s]")
     p.add_argument("--to", dest="t_to", type=float, help="end of the time range [s]")
+    p.add_argument("--snapshot", type=float, metavar="T",
+                   help="with --heatmap of a matrix: also draw the matrix itself at sim time T")
     p.add_argument("--title", help="figure title")
     p.add_argument("--out", help="PNG file to write")
     p.add_argument("--list", action="store_true", help="list runs, sources and channels")
@@ -326,7 +364,7 @@ def main(argv=None):
                 if args.heatmap:
                     heatmaps.append(Selection(db, run_id, source, args.heatmap))
         title = args.title or "%s  %s" % (args.source, ", ".join(args.channels + args.heatmap))
-        fig = make_figure(series, heatmaps, title, args.t_from, args.t_to)
+        fig = make_figure(series, heatmaps, title, args.t_from, args.t_to, args.snapshot)
         os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
         fig.savefig(args.out, dpi=100)
         plt.close(fig)

@@ -119,6 +119,23 @@ class Cli(Fixture):
         self.assertEqual(result.returncode, 0, result.stderr)
         self.assert_png(out)
 
+    def test_matrix_snapshot(self):
+        out = os.path.join(self.dir, "snap.png")
+        result = self.run_plot("--db", self.db, "--source", "internals:ag0", "--heatmap", "C[*]",
+                               "--snapshot", "1.0", "--out", out)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assert_png(out)
+        db = plot.Database(self.db)
+        sel = plot.Selection(db, 1, db.find_source(1, "internals:ag0"), ["C[*]"])
+        grid, t = plot.matrix_at(sel, 1.0)
+        self.assertEqual(grid.shape, (2, 4))
+        self.assertAlmostEqual(t, 1.0, places=6)
+        self.assertEqual(grid[1, 3], sel.values["C[1,3]"][100])
+        result = self.run_plot("--db", self.db, "--source", "internals:ag0", "--heatmap", "h[*]",
+                               "--snapshot", "1.0", "--out", out)
+        self.assertEqual(result.returncode, 2)
+        self.assertIn("needs matrix channels", result.stderr)
+
     def test_overlay_of_two_databases(self):
         other = os.path.join(self.dir, "other.sqlite")
         shutil.copy(self.db, other)
