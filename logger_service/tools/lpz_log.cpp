@@ -1,5 +1,5 @@
 // lpz_log: inspect and export logger databases without DDS.
-//   lpz_log info   --db run.sqlite
+//   lpz_log info   --db run.sqlite [--config]
 //   lpz_log check  --db run.sqlite [--run N]
 //   lpz_log export --db run.sqlite [--run N] --format csv|guilogger --out DIR
 //   lpz_log demo   --db demo.sqlite [--steps N] [--drop K]
@@ -30,7 +30,7 @@ int64_t pick_run(const Reader& reader, int64_t requested) {
 
 std::string or_dash(const std::string& text) { return text.empty() ? "-" : text; }
 
-void print_info(const Reader& reader) {
+void print_info(const Reader& reader, bool with_config) {
   const auto runs = reader.runs();
   std::cout << "database " << reader.path() << ": " << runs.size() << " run(s)\n";
   for (const auto& run : runs) {
@@ -43,6 +43,7 @@ void print_info(const Reader& reader) {
               << or_dash(m.host) << "\n"
               << "  config " << or_dash(m.config_path) << " (" << m.config_yaml.size()
               << " bytes stored)\n";
+    if (with_config) std::cout << "  --- configuration as given ---\n" << m.config_yaml << "\n  ---\n";
     if (!run.summary_json.empty()) std::cout << "  summary " << run.summary_json << "\n";
     std::cout << "  events " << reader.events(run.id).size() << ", parameter changes "
               << reader.parameter_changes(run.id).size() << "\n";
@@ -147,6 +148,8 @@ int main(int argc, char** argv) {
 
   auto* info = app.add_subcommand("info", "runs, sources, counts and metadata");
   info->add_option("--db", db, "logger database")->required()->check(CLI::ExistingFile);
+  bool with_config = false;
+  info->add_flag("--config", with_config, "also print each run's stored configuration");
 
   auto* check = app.add_subcommand("check", "integrity, stored rows vs expected, gaps");
   check->add_option("--db", db, "logger database")->required()->check(CLI::ExistingFile);
@@ -180,7 +183,7 @@ int main(int argc, char** argv) {
     }
     const auto reader = Reader::open(db);
     if (*info) {
-      print_info(reader);
+      print_info(reader, with_config);
       return 0;
     }
     if (*check) return print_check(reader, pick_run(reader, run));

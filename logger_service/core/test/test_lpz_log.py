@@ -32,6 +32,8 @@ class LpzLog(unittest.TestCase):
         for text in ['run 1 "demo"', "seed 1", "sensors:sc0", "internals:ag0", "received 200 of 200 expected",
                      "parameter changes 1"]:
             self.assertIn(text, result.stdout)
+        result = self.lpz_log("info", "--db", self.db, "--config")
+        self.assertIn("# synthetic data written by lpz_log demo", result.stdout)
 
     def test_check_passes_and_fails_loudly(self):
         self.demo()
