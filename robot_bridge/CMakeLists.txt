@@ -13,6 +13,7 @@ lpz_warnings(lpz_ecb)
 add_executable(lpz_ecb_test
   test/codec_test.cpp
   test/link_test.cpp
+  test/serial_port_test.cpp
   test/stamper_model_test.cpp
   emu/stamper_model.cpp)
 target_include_directories(lpz_ecb_test PRIVATE emu)

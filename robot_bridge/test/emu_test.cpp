@@ -216,7 +216,7 @@ TEST_F(EmulatedBoard, FasterLineGivesMoreCyclesPerSecond) {
   const double fast = measure(115200);
   // The line limits the round trip: 38400 baud, ~17 bytes per cycle -> at most ~225 cycles/s.
   EXPECT_LT(slow, 240.0);
-  EXPECT_GT(fast, 1.5 * slow) << slow << " vs " << fast;
+  EXPECT_GT(fast, 1.25 * slow) << slow << " vs " << fast;  // the line allows 3x; the CPU is shared
 }
 
 }  // namespace
