@@ -113,6 +113,14 @@ void EmulatorProcess::stop(std::chrono::milliseconds grace) {
   pid_ = -1;
 }
 
+void EmulatorProcess::kill() {
+  if (pid_ <= 0) return;
+  ::kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+}
+
 std::map<std::string, std::string> EmulatorProcess::status() const {
   std::map<std::string, std::string> values;
   std::ifstream in(options_.status_file);

@@ -46,6 +46,8 @@ class EmulatorProcess {
   bool start(std::chrono::milliseconds ready_timeout = std::chrono::seconds(10));
   // SIGTERM, wait up to grace, then SIGKILL; always reaps the child.
   void stop(std::chrono::milliseconds grace = std::chrono::seconds(3));
+  // SIGKILL at once, like a crash: the pty link is left dangling until the next start.
+  void kill();
   bool running();
   pid_t pid() const { return pid_; }
   const EmulatorOptions& options() const { return options_; }

@@ -107,10 +107,13 @@ static void apply_motors(const uint8_t *data, uint8_t size) {
 
 /* body = [API id, group, command, data...] */
 static void handle_frame(const uint8_t *body, uint16_t length) {
-  const uint8_t api_id = body[0];
-  const uint8_t *data = &body[3];
-  const uint8_t size = (uint8_t)(length - 3);
+  uint8_t api_id;
+  const uint8_t *data;
+  uint8_t size;
   if (length < 3 || body[1] != MESSAGE_GROUP) return;
+  api_id = body[0];
+  data = &body[3];
+  size = (uint8_t)(length - 3);
   switch (body[2]) {
     case CMD_RESET:
       motors_stopped = 0;

@@ -148,6 +148,22 @@ TEST_F(EmulatedBoard, LinkRecoversWhenThePtyDisappearsAndComesBack) {
   EXPECT_FALSE(hold(*link, {0.2, 0.2}, 20).empty());
 }
 
+TEST_F(EmulatedBoard, LinkRecoversWhenTheEmulatorIsKilled) {
+  auto emulator = std::make_unique<EmulatorProcess>(emulatorOptions());
+  ASSERT_TRUE(emulator->start()) << emulator->error();
+  auto link = makeLink();
+  ASSERT_TRUE(link->start()) << link->lastError();
+  EXPECT_FALSE(hold(*link, {-0.4, 0.4}, 10).empty());
+  emulator->kill();  // SIGKILL: no cleanup, the link now dangles
+  EXPECT_EQ(link->cycle({-0.4, 0.4}).status, CycleStatus::Disconnected);
+  emulator = std::make_unique<EmulatorProcess>(emulatorOptions());
+  ASSERT_TRUE(emulator->start()) << emulator->error();
+  ASSERT_TRUE(waitFor([&] { return link->cycle({-0.4, 0.4}).status == CycleStatus::Ok; }, milliseconds(5000)))
+      << link->lastError();
+  EXPECT_EQ(link->counters().reopens, 1u);
+  EXPECT_EQ(link->counters().disconnects, 1u);
+}
+
 TEST_F(EmulatedBoard, MotorStopReachesTheFirmware) {
   EmulatorProcess emulator(emulatorOptions());
   ASSERT_TRUE(emulator.start()) << emulator.error();
