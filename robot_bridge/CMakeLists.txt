@@ -6,7 +6,8 @@ add_library(lpz_ecb STATIC
   core/src/frame.cpp
   core/src/messages.cpp
   core/src/serial_port.cpp
-  core/src/link.cpp)
+  core/src/link.cpp
+  core/src/motor_watchdog.cpp)
 target_include_directories(lpz_ecb PUBLIC core/include)
 lpz_warnings(lpz_ecb)
 
@@ -14,6 +15,7 @@ add_executable(lpz_ecb_test
   test/codec_test.cpp
   test/link_test.cpp
   test/serial_port_test.cpp
+  test/motor_watchdog_test.cpp
   test/stamper_model_test.cpp
   emu/stamper_model.cpp)
 target_include_directories(lpz_ecb_test PRIVATE emu)

@@ -217,6 +217,15 @@ TEST_F(LinkFixture, MotorStopAndPing) {
   EXPECT_EQ(*pong, (std::vector<std::uint8_t>{1, 2, 3}));
 }
 
+TEST_F(LinkFixture, CountersFormatForLogs) {
+  ASSERT_TRUE(link.start());
+  link.cycle({0, 0});
+  const std::string text = toString(link.counters());
+  EXPECT_NE(text.find("cycles_ok=1 "), std::string::npos) << text;
+  EXPECT_NE(text.find("handshakes=1"), std::string::npos) << text;
+  EXPECT_STREQ(toString(CycleStatus::Timeout), "timeout");
+}
+
 TEST_F(LinkFixture, StopSendsMotorStopAndCloses) {
   ASSERT_TRUE(link.start());
   link.stop();

@@ -15,6 +15,34 @@ const char* toString(CycleStatus status) {
   return "unknown";
 }
 
+std::string toString(const LinkCounters& c) {
+  std::string out;
+  auto add = [&out](const char* name, std::uint64_t value) {
+    if (!out.empty()) out += ' ';
+    out += name;
+    out += '=';
+    out += std::to_string(value);
+  };
+  add("cycles_ok", c.cycles_ok);
+  add("cycles_failed", c.cycles_failed);
+  add("frames_sent", c.frames_sent);
+  add("frames_ok", c.frames_ok);
+  add("bytes_dropped", c.bytes_dropped);
+  add("checksum_errors", c.checksum_errors);
+  add("truncated_frames", c.truncated_frames);
+  add("oversized_frames", c.oversized_frames);
+  add("unexpected_frames", c.unexpected_frames);
+  add("size_mismatches", c.size_mismatches);
+  add("timeouts", c.timeouts);
+  add("retries", c.retries);
+  add("disconnects", c.disconnects);
+  add("reopens", c.reopens);
+  add("reopen_failures", c.reopen_failures);
+  add("handshakes", c.handshakes);
+  add("dimension_changes", c.dimension_changes);
+  return out;
+}
+
 EcbLink::EcbLink(std::unique_ptr<ByteStream> stream, LinkOptions options)
     : stream_(std::move(stream)), options_(options) {}
 

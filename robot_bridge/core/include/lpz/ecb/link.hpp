@@ -57,6 +57,8 @@ struct CycleResult {
 };
 
 const char* toString(CycleStatus status);
+// "cycles_ok=12 cycles_failed=0 ..." for logs.
+std::string toString(const LinkCounters& counters);
 
 class EcbLink {
  public:
