@@ -182,23 +182,34 @@ class Database:
             "order by position", (source,)).fetchall()
 
     def series(self, source, names):
-        """(sim_time array, {channel: values array}); NULL -> NaN."""
+        """(sim_time array, {channel: values array}); NULL -> NaN.
+
+        One query per table (and per 1500 columns): SQLite returns at most 2000
+        columns, and continuation tables share the main table's rowids."""
         layout = {name: (table, column) for name, table, column in self.channels(source)}
         main = self.con.execute("select table_name from sources where id = ?", (source,)).fetchone()[0]
-        aliases = {main: "t0"}
-        joins, columns = [], []
+        rows = self.con.execute("select rowid, sim_time from %s order by rowid" % _quote(main)).fetchall()
+        base = np.array(rows, dtype=float).reshape(len(rows), 2)
+        rowids = base[:, 0].astype(np.int64)
+        by_table = {}
         for name in names:
-            table, column = layout[name]
-            if table not in aliases:
-                aliases[table] = "t%d" % len(aliases)
-                joins.append(" join %s %s on %s.rowid = t0.rowid" % (_quote(table), aliases[table],
-                                                                     aliases[table]))
-            columns.append("%s.%s" % (aliases[table], _quote(column)))
-        sql = "select t0.sim_time%s from %s t0%s order by t0.rowid" % (
-            "".join(", " + c for c in columns), _quote(main), "".join(joins))
-        rows = self.con.execute(sql).fetchall()
-        data = np.array(rows, dtype=float).reshape(len(rows), len(names) + 1)
-        return data[:, 0], {name: data[:, i + 1] for i, name in enumerate(names)}
+            by_table.setdefault(layout[name][0], []).append(name)
+        values = {}
+        for table, chosen in by_table.items():
+            for start in range(0, len(chosen), 1500):
+                chunk = chosen[start:start + 1500]
+                sql = "select rowid, %s from %s order by rowid" % (
+                    ", ".join(_quote(layout[n][1]) for n in chunk), _quote(table))
+                data = self.con.execute(sql).fetchall()
+                data = np.array(data, dtype=float).reshape(len(data), len(chunk) + 1)
+                # Align on the main table's rowids; absent rows stay NaN.
+                where = np.searchsorted(rowids, data[:, 0].astype(np.int64))
+                ok = (where < len(rowids)) & (rowids[np.minimum(where, len(rowids) - 1)] == data[:, 0])
+                for i, name in enumerate(chunk):
+                    column = np.full(len(rowids), np.nan)
+                    column[where[ok]] = data[ok, i + 1]
+                    values[name] = column
+        return base[:, 1], values
 
 
 # --- Plotting ---------------------------------------------------------------

@@ -170,25 +170,50 @@ int64_t Reader::row_count(const SourceInfo& source) const {
   return q.column_int(0);
 }
 
+// Each table of a source is read by its own query in rowid order: one
+// query over all of them could exceed SQLite's 2000-column result limit.
+// Continuation rows share the main row's rowid, so the queries advance in
+// lockstep; a part row that is missing reads as NaN.
 class FrameCursor::Impl {
  public:
-  Impl(sql::Statement query, std::size_t channels) : query_(std::move(query)), channels_(channels) {}
+  struct Part {
+    sql::Statement query;             // rowid, step, sim_time, channels...
+    std::vector<std::size_t> values;  // where each channel goes in Frame::values
+    bool has_row = false;
+  };
+
+  Impl(std::vector<Part> parts, std::size_t channels) : parts_(std::move(parts)), channels_(channels) {
+    for (std::size_t k = 1; k < parts_.size(); ++k) parts_[k].has_row = parts_[k].query.step();
+  }
 
   bool next(Frame& frame) {
-    if (!query_.step()) return false;
-    frame.step = as_u64(query_, 0);
-    frame.sim_time = query_.column_double(1);
-    frame.values.resize(channels_);
-    for (std::size_t i = 0; i < channels_; ++i) {
-      const int column = static_cast<int>(i) + 2;
-      frame.values[i] = query_.is_null(column) ? std::numeric_limits<double>::quiet_NaN()
-                                               : query_.column_double(column);
+    auto& main = parts_.front();
+    if (!main.query.step()) return false;
+    const int64_t rowid = main.query.column_int(0);
+    frame.step = as_u64(main.query, 1);
+    frame.sim_time = main.query.column_double(2);
+    frame.values.assign(channels_, std::numeric_limits<double>::quiet_NaN());
+    copy_values(main, frame);
+    for (std::size_t k = 1; k < parts_.size(); ++k) {
+      auto& part = parts_[k];
+      while (part.has_row && part.query.column_int(0) < rowid) part.has_row = part.query.step();
+      if (part.has_row && part.query.column_int(0) == rowid) {
+        copy_values(part, frame);
+        part.has_row = part.query.step();
+      }
     }
     return true;
   }
 
  private:
-  sql::Statement query_;
+  static void copy_values(const Part& part, Frame& frame) {
+    for (std::size_t i = 0; i < part.values.size(); ++i) {
+      const int column = static_cast<int>(i) + 3;
+      if (!part.query.is_null(column)) frame.values[part.values[i]] = part.query.column_double(column);
+    }
+  }
+
+  std::vector<Part> parts_;
   std::size_t channels_;
 };
 
@@ -199,21 +224,24 @@ FrameCursor::~FrameCursor() = default;
 bool FrameCursor::next(Frame& frame) { return impl_->next(frame); }
 
 FrameCursor Reader::frames(const SourceInfo& source) const {
-  // Continuation tables share the main table's rowids.
-  std::map<std::string, std::string> alias;  // table -> t0, t1, ...
-  alias[source.table] = "t0";
-  std::string select = "SELECT t0.step, t0.sim_time";
-  std::string from = " FROM " + sql::quote(source.table) + " t0";
-  for (const auto& channel : source.channels) {
-    auto [it, added] = alias.emplace(channel.table, "t" + std::to_string(alias.size()));
-    if (added) {
-      from += " JOIN " + sql::quote(channel.table) + " " + it->second + " ON " + it->second +
-              ".rowid = t0.rowid";
+  std::vector<std::string> tables = {source.table};  // main table first
+  std::map<std::string, std::vector<std::size_t>> positions;
+  std::map<std::string, std::string> columns;
+  for (std::size_t i = 0; i < source.channels.size(); ++i) {
+    const auto& channel = source.channels[i];
+    if (positions.count(channel.table) == 0 && channel.table != source.table) {
+      tables.push_back(channel.table);
     }
-    select += ", " + it->second + "." + sql::quote(channel.column);
+    positions[channel.table].push_back(i);
+    columns[channel.table] += ", " + sql::quote(channel.column);
   }
-  auto query = impl_->db.prepare(select + from + " ORDER BY t0.rowid");
-  return FrameCursor(std::make_unique<FrameCursor::Impl>(std::move(query), source.channels.size()));
+  std::vector<FrameCursor::Impl::Part> parts;
+  for (const auto& table : tables) {
+    parts.push_back({impl_->db.prepare("SELECT rowid, step, sim_time" + columns[table] + " FROM " +
+                                       sql::quote(table) + " ORDER BY rowid"),
+                     positions[table], false});
+  }
+  return FrameCursor(std::make_unique<FrameCursor::Impl>(std::move(parts), source.channels.size()));
 }
 
 int64_t Reader::for_each_frame(const SourceInfo& source,

@@ -236,6 +236,48 @@ TEST(Guilogger, RobotWithoutAgentGetsItsOwnFile) {
   EXPECT_EQ(lines[lines.size() - 1], "#Q");
 }
 
+TEST(Guilogger, EveryKthInternalsAndVeryWideMatrices) {
+  test::TempDir dir;
+  const auto path = dir.file("wide.sqlite");
+  int64_t run = 0;
+  const std::size_t n = 2100;  // more than one table holds
+  {
+    auto store = Store::open(path);
+    RunMetadata meta;
+    meta.started_at = "2027-01-02T03:04:05Z";
+    run = store.begin_run(meta);
+    const auto s = store.add_source(run, "sensors", "r1", {"a", "b"});
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < n; ++i) names.push_back("W[" + std::to_string(i / 100) + "," + std::to_string(i % 100) + "]");
+    const auto in = store.add_source(run, "internals", "ag", names, {5, "r1"});
+    std::vector<double> wide(n);
+    for (std::size_t i = 0; i < n; ++i) wide[i] = static_cast<double>(i);
+    for (uint64_t step = 0; step < 20; ++step) {
+      store.append(s, step, 0.1 * static_cast<double>(step), {static_cast<double>(step), 0.0});
+      if (step % 5 == 0) store.append(in, step, 0.1 * static_cast<double>(step), wide);
+    }
+  }
+  const auto files = export_guilogger(Reader::open(path), run, dir.file("out"));
+  ASSERT_EQ(files.size(), 1u);
+  const auto lines = read_lines(files[0]);
+  EXPECT_EQ(lines[2], "# Recording every 5th dataset");
+  std::size_t c_line = 0;
+  while (lines[c_line].rfind("#C ", 0) != 0) ++c_line;
+  std::istringstream header(lines[c_line]);
+  std::vector<std::string> columns;
+  for (std::string c; header >> c;) columns.push_back(c);
+  ASSERT_EQ(columns.size(), 2 + 2 + n);  // "#C", t, x[0], x[1], W...
+  EXPECT_EQ(columns.back(), "W[20,99]");
+  ASSERT_EQ(lines.size(), c_line + 1 + 4 + 1);  // 4 internals frames, then #Q
+  std::istringstream last(lines[c_line + 4]);
+  std::vector<std::string> values;
+  for (std::string v; last >> v;) values.push_back(v);
+  ASSERT_EQ(values.size(), 1 + 2 + n);
+  EXPECT_EQ(values[0], "1.500000");  // t at step 15
+  EXPECT_EQ(values[1], "15.000000");  // x[0] of the same step
+  EXPECT_EQ(values.back(), "2099.000000");
+}
+
 TEST(Formatting, Numbers) {
   EXPECT_EQ(format_fixed6(0.2), "0.200000");
   EXPECT_EQ(format_fixed6(-1.0 / 3.0), "-0.333333");

@@ -193,6 +193,39 @@ class ContinuationTables(unittest.TestCase):
         finally:
             shutil.rmtree(directory, ignore_errors=True)
 
+    def test_more_channels_than_one_select_can_return(self):
+        directory = tempfile.mkdtemp(prefix="lpz_plot_test_")
+        try:
+            path = os.path.join(directory, "huge.sqlite")
+            con = sqlite3.connect(path)
+            con.executescript("""
+              create table runs(id integer primary key, name text, started_at text);
+              create table sources(id integer primary key, run_id integer, kind text, name text, table_name text);
+              create table channels(source_id integer, position integer, name text, table_name text, column_name text);
+              insert into runs values(1, 'huge', '');
+              insert into sources values(1, 1, 'internals', 'ag', 'internals_ag');
+            """)
+            names = ["W[%d,%d]" % (i // 50, i % 50) for i in range(2100)]
+            for table, part in (("internals_ag", names[:1997]), ("internals_ag_part2", names[1997:])):
+                con.execute('create table "%s"(step integer, sim_time real, %s)'
+                            % (table, ", ".join('"%s" real' % n for n in part)))
+                for n in part:
+                    con.execute("insert into channels values(1, ?, ?, ?, ?)", (names.index(n), n, table, n))
+                for step in range(5):
+                    con.execute('insert into "%s" values(%s)' % (table, ", ".join("?" * (len(part) + 2))),
+                                [step, 0.1 * step] + [step + names.index(n) for n in part])
+            con.commit()
+            con.close()
+            out = os.path.join(directory, "w.png")
+            result = subprocess.run([sys.executable, SCRIPT, "--db", path, "--source", "ag",
+                                     "--heatmap", "W[*]", "--out", out], capture_output=True, text=True)
+            self.assertEqual(result.returncode, 0, result.stderr)
+            db = plot.Database(path)
+            _, values = db.series(1, names)
+            self.assertEqual(values["W[41,49]"][3], 3 + 2099)
+        finally:
+            shutil.rmtree(directory, ignore_errors=True)
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -121,8 +121,10 @@ class Store {
 
 // The schema version stored in PRAGMA user_version.
 inline constexpr int kSchemaVersion = 1;
-// SQLite's column limit is 2000: a source table holds step, sim_time and at
-// most this many channels; further channels go to continuation tables.
-inline constexpr std::size_t kMaxChannelsPerTable = 1998;
+// SQLite allows 2000 columns in a table and in a result set: a source table
+// holds step, sim_time and at most this many channels (so that rowid, step,
+// sim_time and all channels fit in one SELECT); further channels go to
+// continuation tables.
+inline constexpr std::size_t kMaxChannelsPerTable = 1997;
 
 }  // namespace lpz::log
