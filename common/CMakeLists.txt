@@ -8,6 +8,8 @@ lpz_warnings(lpz_config)
 
 add_library(lpz_common STATIC
   src/topics.cpp
+  src/experiment.cpp
+  src/status.cpp
   src/network.cpp
   src/participant.cpp
   src/dds/fastdds_participant.cpp
@@ -15,7 +17,7 @@ add_library(lpz_common STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(lpz_common PUBLIC include PRIVATE src)
 target_link_libraries(lpz_common
-  PUBLIC lpz_config spdlog::spdlog Threads::Threads
+  PUBLIC lpz_config spdlog::spdlog Threads::Threads CLI11::CLI11
   PRIVATE lpz_idl_fastdds lpz_idl_cyclone)
 lpz_warnings(lpz_common)
 

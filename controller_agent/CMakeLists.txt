@@ -33,6 +33,17 @@ lpz_warnings(lpz_controllers_test)
 include(GoogleTest)
 gtest_discover_tests(lpz_controllers_test PROPERTIES LABELS "unit")
 
+# No heap allocation per step: a separate binary, because it replaces the global operator new.
+add_executable(lpz_controllers_alloc_test core/test/alloc_test.cpp)
+target_link_libraries(lpz_controllers_alloc_test PRIVATE lpz_controllers GTest::gtest_main)
+lpz_warnings(lpz_controllers_alloc_test)
+gtest_discover_tests(lpz_controllers_alloc_test PROPERTIES LABELS "unit")
+
+# Microseconds per controller step (docs/controllers.md, "Benchmark").
+add_executable(lpz_controllers_bench bench/controllers_bench.cpp)
+target_link_libraries(lpz_controllers_bench PRIVATE lpz_controllers benchmark::benchmark)
+lpz_warnings(lpz_controllers_bench)
+
 # ---- controller_agent executable (the DDS shell) -------------------------------------------
 # The lead adds main.cpp (and any further shell sources to this list); the tree builds
 # without it until then.

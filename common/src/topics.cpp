@@ -46,8 +46,12 @@ std::string internals(std::string_view agent_id) { return "lpz/agent/" + std::st
 
 namespace qos {
 dds::Qos description() { return dds::Qos{}.reliable().transient_local().keep_last(1); }
-// Deep enough that a logger that falls behind for a few seconds loses nothing.
-dds::Qos frames() { return dds::Qos{}.reliable().keep_last(256); }
+// Writers keep a history and are transient local: a reader that matches a
+// moment after the writer saw it (discovery is asymmetric) still gets the
+// frames it missed. Readers keep everything until taken, so a logger that
+// stalls for a moment (a commit, a new table) loses nothing.
+dds::Qos frames() { return dds::Qos{}.reliable().transient_local().keep_last(256); }
+dds::Qos frame_reader() { return dds::Qos{}.reliable().transient_local().keep_all(); }
 // Liveliness tells within half a second that a process died (SIGKILL included).
 dds::Qos status() { return dds::Qos{}.reliable().transient_local().keep_last(1).lease(std::chrono::milliseconds(500)); }
 dds::Qos commands() { return dds::Qos{}.reliable().keep_last(64); }

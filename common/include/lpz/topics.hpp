@@ -186,7 +186,8 @@ std::string internals(std::string_view agent_id);  // "lpz/agent/<id>/internals"
 // The QoS each topic uses, in one place so every process agrees.
 namespace qos {
 dds::Qos description();  // reliable, transient local, keep last 1 per instance
-dds::Qos frames();       // reliable, volatile, keep last 256
+dds::Qos frames();        // writers: reliable, transient local, keep last 256
+dds::Qos frame_reader();  // readers: reliable, transient local, keep all
 dds::Qos status();       // reliable, transient local, keep last 1, liveliness
 dds::Qos commands();     // reliable, volatile, keep all
 dds::Qos events();       // reliable, transient local, keep last 1000

@@ -236,6 +236,9 @@ class CycloneWriter final : public detail::AnyWriter {
     const dds_return_t rc = dds_write(writer_, &wire_);
     if (rc != DDS_RETCODE_OK) throw std::runtime_error(cyclone_error("write failed", rc));
   }
+  bool wait_for_acks(std::chrono::milliseconds timeout) override {
+    return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  }
   int matched_readers() const override {
     dds_publication_matched_status_t status{};
     dds_get_publication_matched_status(writer_, &status);

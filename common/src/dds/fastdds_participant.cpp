@@ -90,6 +90,15 @@ void apply_common(const Qos& q, EndpointQos& out) {
                                                                       : fdds::VOLATILE_DURABILITY_QOS;
   out.history().kind = q.history == History::keep_last ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
   out.history().depth = q.depth;
+  // Fast DDS defaults to 10 instances and 400 samples per instance: too few
+  // for 50 robots on one keyed topic, or for a keep-all reader of a fast stream.
+  // (Fast DDS 2.9 fails every write when these are LENGTH_UNLIMITED: finite limits.)
+  constexpr int32_t kMaxInstances = 4096;
+  constexpr int32_t kMaxKeepAll = 1 << 20;
+  auto& limits = out.resource_limits();
+  limits.max_instances = kMaxInstances;
+  limits.max_samples_per_instance = q.history == History::keep_last ? q.depth : kMaxKeepAll;
+  limits.max_samples = q.history == History::keep_last ? kMaxInstances * q.depth : kMaxKeepAll;
   if (q.liveliness_lease.count() > 0) {
     out.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     out.liveliness().lease_duration = to_duration(q.liveliness_lease);
@@ -196,6 +205,9 @@ class FastWriter final : public detail::AnyWriter {
     std::lock_guard<std::mutex> lock(mutex_);
     to_wire(*static_cast<const Plain*>(sample), wire_);
     if (writer_->write(&wire_) != true) throw std::runtime_error("Fast DDS: write failed");
+  }
+  bool wait_for_acks(std::chrono::milliseconds timeout) override {
+    return writer_->wait_for_acknowledgments(to_duration(timeout)) == ReturnCode_t::RETCODE_OK;
   }
   int matched_readers() const override {
     fdds::PublicationMatchedStatus status;

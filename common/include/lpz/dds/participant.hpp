@@ -85,6 +85,7 @@ class AnyWriter {
   virtual ~AnyWriter() = default;
   virtual void write(const void* sample) = 0;
   virtual int matched_readers() const = 0;
+  virtual bool wait_for_acks(std::chrono::milliseconds timeout) = 0;
 };
 
 class AnyReader {
@@ -106,6 +107,8 @@ class Writer {
   explicit Writer(std::unique_ptr<detail::AnyWriter> impl) : impl_(std::move(impl)) {}
   void write(const T& sample) { impl_->write(&sample); }
   int matched_readers() const { return impl_->matched_readers(); }
+  // Waits until every matched reliable reader acknowledged all samples; false on timeout.
+  bool wait_for_acks(std::chrono::milliseconds timeout) { return impl_->wait_for_acks(timeout); }
   // Waits until at least `count` readers are matched; returns false on timeout.
   bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
   explicit operator bool() const { return impl_ != nullptr; }

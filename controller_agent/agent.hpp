@@ -1,0 +1,78 @@
+// The DDS shell of a controller agent: finds its robot from the description
+// topic, asks its server to drive it, and answers every sensor frame with the
+// motor frame of its AgentCore, publishing the controller's internals.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "lpz/ctrl/agent_core.hpp"
+#include "lpz/dds/participant.hpp"
+#include "lpz/status.hpp"
+#include "lpz/topics.hpp"
+
+namespace lpz::agent {
+
+struct AgentConfig {
+  std::string id = "agent0";
+  std::string robot_id;    // empty: the first free robot (of robot_kind, if given)
+  std::string robot_kind;
+  bool take_over = false;  // hot swap: replace the robot's current driver
+  int loggers = 0;         // loggers to wait for before answering the first frame
+  bool exit_with_sim = true;
+  std::chrono::milliseconds attach_timeout{30000};
+};
+
+class AgentError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Agent {
+ public:
+  Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<ctrl::AgentCore> core);
+  ~Agent();
+  // Drives the robot until its simulation stops, the robot is taken over,
+  // or `stop` turns true. Throws AgentError when it cannot attach.
+  void run(const std::atomic<bool>& stop);
+  uint64_t steps() const { return steps_; }
+
+ private:
+  RobotDescription find_robot(const std::atomic<bool>& stop);
+  void attach(const RobotDescription& robot, const std::atomic<bool>& stop);
+  void wait_for_readers(const std::atomic<bool>& stop);
+  void answer(const SensorFrame& frame);
+  bool still_driving();
+  bool sim_stopped();
+  void publish_event(const std::string& kind, const std::string& text);
+
+  dds::Participant& participant_;
+  AgentConfig config_;
+  std::unique_ptr<ctrl::AgentCore> core_;
+  std::shared_ptr<dds::Signal> signal_;
+  dds::Reader<RobotDescription> robots_;
+  dds::Reader<DriveStatus> drive_;
+  dds::Reader<NodeStatus> nodes_;
+  dds::Writer<AttachRequest> attach_;
+  dds::Writer<InternalsDescription> internals_description_;
+  dds::Writer<ParameterState> parameters_;
+  dds::Writer<Event> events_;
+  StatusPublisher status_;
+
+  RobotDescription robot_;
+  dds::Reader<SensorFrame> sensors_;
+  dds::Writer<MotorFrame> motors_;
+  dds::Writer<InternalsFrame> internals_;
+  uint64_t drive_since_ = 0;
+  bool answered_any_ = false;
+  MotorFrame last_answer_;
+  InternalsFrame internals_frame_;
+  Eigen::VectorXd x_, y_, internals_values_;
+  std::vector<SensorFrame> inbox_;
+  uint64_t steps_ = 0;
+  std::string stop_reason_;
+};
+
+}  // namespace lpz::agent

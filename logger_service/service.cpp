@@ -1,0 +1,198 @@
+#include "service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <optional>
+#include <sstream>
+
+namespace lpz::logger {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+// One recorded stream of frames (a robot's sensors or motors, an agent's internals).
+struct LoggerService::Stream {
+  std::string kind, name, robot;
+  int64_t source = 0;
+  uint32_t interval = 1;
+  dds::Reader<SensorFrame> sensors;
+  dds::Reader<MotorFrame> motors;
+  dds::Reader<InternalsFrame> internals;
+  std::vector<SensorFrame> sensor_buf;
+  std::vector<MotorFrame> motor_buf;
+  std::vector<InternalsFrame> internals_buf;
+  double last_time = 0;  // motors carry no time: the robot's latest sensor time
+};
+
+LoggerService::LoggerService(dds::Participant& participant, log::Store& store, int64_t run, LoggerConfig config)
+    : participant_(participant),
+      store_(store),
+      run_(run),
+      config_(std::move(config)),
+      signal_(std::make_shared<dds::Signal>()),
+      robots_(participant.create_reader<RobotDescription>(topic::kRobots, qos::description(), signal_)),
+      agents_(participant.create_reader<InternalsDescription>(topic::kAgents, qos::description(), signal_)),
+      nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
+      events_(participant.create_reader<Event>(topic::kEvents, qos::events(), signal_)),
+      changes_(participant.create_reader<ParameterChange>(topic::kParameterChanges, qos::events(), signal_)),
+      parameters_(participant.create_reader<ParameterState>(topic::kParameters, qos::description(), signal_)),
+      status_(participant, NodeStatus{config_.id, NodeRole::logger, NodeState::running, "", "", 0, "", "", 0, 0, ""}) {}
+
+LoggerService::~LoggerService() = default;
+
+void LoggerService::discover() {
+  for (const auto& d : robots_.take()) {
+    robot_sim_[d.robot_id] = d.sim_id;
+    sims_[d.sim_id] = true;
+    bool known = false;
+    for (const auto& s : streams_) known = known || (s->kind == "sensors" && s->name == d.robot_id);
+    if (known) continue;
+    auto sensors = std::make_unique<Stream>();
+    sensors->kind = "sensors";
+    sensors->name = sensors->robot = d.robot_id;
+    sensors->source = store_.add_source(run_, "sensors", d.robot_id, d.sensor_names, {1, d.robot_id});
+    sensors->sensors = participant_.create_reader<SensorFrame>(topic::sensors(d.robot_id), qos::frame_reader(), signal_);
+    auto motors = std::make_unique<Stream>();
+    motors->kind = "motors";
+    motors->name = motors->robot = d.robot_id;
+    motors->source = store_.add_source(run_, "motors", d.robot_id, d.motor_names, {1, d.robot_id});
+    motors->motors = participant_.create_reader<MotorFrame>(topic::motors(d.robot_id), qos::frame_reader(), signal_);
+    spdlog::info("recording robot {} ({}, {} sensors, {} motors) of {}", d.robot_id, d.kind, d.sensor_names.size(),
+                 d.motor_names.size(), d.sim_id);
+    streams_.push_back(std::move(sensors));
+    streams_.push_back(std::move(motors));
+  }
+  for (const auto& d : agents_.take()) {
+    bool known = false;
+    for (const auto& s : streams_) known = known || (s->kind == "internals" && s->name == d.agent_id);
+    if (known) continue;
+    auto s = std::make_unique<Stream>();
+    s->kind = "internals";
+    s->name = d.agent_id;
+    s->robot = d.robot_id;
+    s->interval = d.interval;
+    s->source = store_.add_source(run_, "internals", d.agent_id, d.names, {d.interval, d.robot_id});
+    s->internals =
+        participant_.create_reader<InternalsFrame>(topic::internals(d.agent_id), qos::frame_reader(), signal_);
+    spdlog::info("recording {} internals of agent {} ({} on {})", d.names.size(), d.agent_id, d.controller,
+                 d.robot_id);
+    streams_.push_back(std::move(s));
+  }
+  for (const auto& n : nodes_.take())
+    if (n.role == NodeRole::sim) note_sim(n);
+}
+
+void LoggerService::note_sim(const NodeStatus& s) {
+  sims_[s.node_id] = true;
+  if (s.state == NodeState::stopped && !stopped_sims_.count(s.node_id)) {
+    stopped_sims_[s.node_id] = s.step;
+    spdlog::info("simulation {} stopped after {} steps", s.node_id, s.step);
+  }
+}
+
+bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
+
+std::size_t LoggerService::record() {
+  std::size_t n = 0;
+  double latest_time = 0;
+  for (auto& s : streams_) {
+    if (s->sensors) {
+      s->sensor_buf.clear();
+      s->sensors.take(s->sensor_buf);
+      for (const auto& f : s->sensor_buf) store_.append(s->source, f.step, f.sim_time, f.values);
+      if (!s->sensor_buf.empty()) s->last_time = s->sensor_buf.back().sim_time;
+      n += s->sensor_buf.size();
+    } else if (s->motors) {
+      s->motor_buf.clear();
+      s->motors.take(s->motor_buf);
+      // Motor frames answer a sensor frame: they carry its step; the time is that of the robot's latest sensors.
+      for (const auto& other : streams_)
+        if (other->kind == "sensors" && other->name == s->name) latest_time = other->last_time;
+      for (const auto& f : s->motor_buf) store_.append(s->source, f.step, latest_time, f.values);
+      n += s->motor_buf.size();
+    } else if (s->internals) {
+      s->internals_buf.clear();
+      s->internals.take(s->internals_buf);
+      for (const auto& f : s->internals_buf) store_.append(s->source, f.step, f.sim_time, f.values);
+      n += s->internals_buf.size();
+    }
+  }
+  for (const auto& e : events_.take()) store_.add_event(run_, e.source_id, e.step, e.sim_time, e.kind, e.text);
+  for (const auto& c : changes_.take())
+    store_.add_parameter_change(run_, c.owner_id, c.step, c.sim_time, c.name, c.old_value, c.new_value,
+                                c.changed_by);
+  for (const auto& p : parameters_.take()) {
+    std::vector<log::Store::Parameter> params;
+    for (const auto& q : p.parameters) params.push_back({q.name, q.value, q.min_value, q.max_value, q.help});
+    store_.add_parameters(run_, p.owner_id, p.step, params);
+  }
+  return n;
+}
+
+LoggerSummary LoggerService::run(const std::atomic<bool>& stop) {
+  auto last_flush = Clock::now();
+  auto last_report = Clock::now();
+  std::optional<Clock::time_point> stopped_at;
+  auto last_data = Clock::now();
+  uint64_t total = 0;
+  while (!stop) {
+    signal_->wait(50ms);
+    discover();
+    const std::size_t n = record();
+    total += n;
+    const auto now = Clock::now();
+    if (n > 0) last_data = now;
+    if (now - last_flush > 250ms) {
+      store_.flush();
+      last_flush = now;
+    }
+    status_.progress(total);
+    if (now - last_report > 10s) {
+      for (const auto& r : store_.report())
+        if (r.stats.gaps > 0)
+          spdlog::warn("{} {}: {} frames missing so far ({} received)", r.kind, r.name, r.stats.gaps,
+                       r.stats.received);
+      last_report = now;
+    }
+    if (config_.exit_when_sims_stop && sims_stopped()) {
+      if (!stopped_at) stopped_at = now;
+      // Drain: frames still in flight when the sims said they stopped.
+      if ((now - last_data > config_.drain_quiet && now - *stopped_at > config_.drain_quiet) ||
+          now - *stopped_at > config_.drain_max)
+        break;
+    }
+  }
+  discover();
+  record();
+  store_.flush();
+  status_.set_state(NodeState::stopped);
+  return summarize();
+}
+
+LoggerSummary LoggerService::summarize() {
+  LoggerSummary summary;
+  std::ostringstream text;
+  for (const auto& r : store_.report()) {
+    if (r.run != run_) continue;
+    uint64_t expected = r.stats.expected();
+    // Frames after the last one received are missing too, if the sim says it went further.
+    auto sim = robot_sim_.find(r.kind == "internals" ? std::string() : r.name);
+    if (sim != robot_sim_.end()) {
+      auto stopped = stopped_sims_.find(sim->second);
+      if (stopped != stopped_sims_.end() && r.stats.received > 0 && stopped->second > r.stats.last_step + 1)
+        expected += stopped->second - (r.stats.last_step + 1);
+    }
+    const uint64_t missing = expected - r.stats.received;
+    summary.frames += r.stats.received;
+    summary.missing += missing;
+    text << r.kind << " " << r.name << ": " << r.stats.received << " of " << expected << " frames";
+    if (r.stats.received > 0) text << " (steps " << r.stats.first_step << ".." << r.stats.last_step << ")";
+    if (missing > 0) text << ", " << missing << " MISSING";
+    if (r.stats.duplicates > 0) text << ", " << r.stats.duplicates << " duplicates dropped";
+    text << "\n";
+  }
+  summary.text = text.str();
+  return summary;
+}
+
+}  // namespace lpz::logger

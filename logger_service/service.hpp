@@ -1,0 +1,67 @@
+// The DDS shell of the logger: discovers robots and agents from their
+// description topics (late joiners too), records every frame, event and
+// parameter change into the store, and ends the run when the simulations it
+// follows have stopped.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lpz/dds/participant.hpp"
+#include "lpz/log/store.hpp"
+#include "lpz/status.hpp"
+#include "lpz/topics.hpp"
+
+namespace lpz::logger {
+
+struct LoggerConfig {
+  std::string id = "log0";
+  bool exit_when_sims_stop = true;  // false: record until interrupted
+  std::chrono::milliseconds drain_quiet{500};  // after the sims stopped: quiet this long, then end
+  std::chrono::milliseconds drain_max{5000};
+};
+
+struct LoggerSummary {
+  uint64_t frames = 0;
+  uint64_t missing = 0;  // frames known to be missing (gaps, and steps short of the sims' last step)
+  std::string text;      // one line per source
+};
+
+class LoggerService {
+ public:
+  LoggerService(dds::Participant& participant, log::Store& store, int64_t run, LoggerConfig config);
+  ~LoggerService();
+  // Records until the followed simulations stopped (or `stop` turns true).
+  LoggerSummary run(const std::atomic<bool>& stop);
+
+ private:
+  struct Stream;
+  void discover();
+  std::size_t record();
+  void note_sim(const NodeStatus& s);
+  bool sims_stopped() const;
+  LoggerSummary summarize();
+
+  dds::Participant& participant_;
+  log::Store& store_;
+  int64_t run_;
+  LoggerConfig config_;
+  std::shared_ptr<dds::Signal> signal_;
+  dds::Reader<RobotDescription> robots_;
+  dds::Reader<InternalsDescription> agents_;
+  dds::Reader<NodeStatus> nodes_;
+  dds::Reader<Event> events_;
+  dds::Reader<ParameterChange> changes_;
+  dds::Reader<ParameterState> parameters_;
+  StatusPublisher status_;
+  std::vector<std::unique_ptr<Stream>> streams_;
+  std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
+  std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it stopped
+  std::map<std::string, bool> sims_;              // sim id -> seen
+};
+
+}  // namespace lpz::logger

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages lpzdds needs; quick and silent when all are there.
+set -euo pipefail
+PACKAGES=(
+  # build
+  g++ cmake ninja-build pkg-config git
+  # DDS: Fast DDS (+ its code generator, which needs a JRE) and Cyclone DDS
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
+  cyclonedds-dev cyclonedds-tools
+  # maths, physics, configuration, logging, command lines, storage
+  libeigen3-dev libbullet-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libsqlite3-dev sqlite3
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev iproute2 util-linux procps tmux
+  # plots and scripts
+  gnuplot-nox python3 python3-matplotlib python3-numpy python3-yaml
+  # the robot bridge: Atmega32 firmware and its emulator
+  gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,59 @@
+// sim_server: serves the robots of an experiment's `sim` section over DDS.
+//   sim_server --config configs/shortcircuit_sox.yaml [--dds fastdds] [--steps 1000]
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "lpz/experiment.hpp"
+#include "lpz/sim/world.hpp"
+#include "lpz/version.hpp"
+#include "server.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"lpzdds simulation server: Bullet worlds of robots, served over DDS"};
+  lpz::CommonOptions options;
+  lpz::add_common_options(app, options);
+  std::string sim_id;
+  app.add_option("--id", sim_id, "id of this server (default: the file's sim.id)");
+  bool free_running = false;
+  app.add_flag("--free", free_running, "free-running instead of lockstep");
+  double rtf = -1;
+  app.add_option("--realtime-factor", rtf, "1 = wall clock, k = k times faster, 0 = as fast as possible");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (options.config_path.empty()) throw std::invalid_argument("--config: an experiment file is required");
+    const lpz::Experiment exp = lpz::load_experiment(options);
+    const auto sim_section = (*exp.root)["sim"];
+    auto config = lpz::server::ServerConfig::from_yaml(sim_section);
+    if (!sim_id.empty()) {
+      lpz::validate_id(sim_id, "--id");
+      config.id = sim_id;
+    }
+    if (free_running) config.lockstep = false;
+    if (rtf >= 0) config.realtime_factor = rtf;
+    config.steps = exp.steps;
+    config.loggers = exp.loggers;
+    lpz::setup_logging(config.id, options.log_level);
+    spdlog::info("lpzdds {} ({}), experiment '{}', seed {}, {} domain {}, {}", lpz::version(), lpz::git_revision(),
+                 exp.name, exp.seed, lpz::dds::to_string(exp.vendor), exp.domain, exp.network.describe());
+    auto worlds = lpz::sim::build_worlds(sim_section, exp.seed);
+    auto participant = lpz::dds::Participant::create(exp.vendor, exp.domain, exp.network, config.id);
+    lpz::server::SimServer server(*participant, config, std::move(worlds));
+    server.run();
+    return 0;
+  } catch (const lpz::config::ConfigError& e) {
+    std::cerr << "sim_server: configuration error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "sim_server: " << e.what() << "\n";
+    return 2;
+  } catch (const lpz::server::RunError& e) {
+    std::cerr << "sim_server: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "sim_server: error: " << e.what() << "\n";
+    return 1;
+  }
+}

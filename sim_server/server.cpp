@@ -1,0 +1,378 @@
+#include "server.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace lpz::server {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
+  ServerConfig c;
+  c.id = sim.get<std::string>("id", c.id);
+  try {
+    validate_id(c.id, "sim.id");
+  } catch (const std::invalid_argument& e) {
+    sim["id"].fail(e.what());
+  }
+  const auto mode = sim.get<std::string>("mode", "lockstep");
+  if (mode != "lockstep" && mode != "free") sim["mode"].fail("expected lockstep or free, found '" + mode + "'");
+  c.lockstep = mode == "lockstep";
+  c.realtime_factor = sim.get<double>("realtime_factor", c.realtime_factor);
+  if (c.realtime_factor < 0) sim["realtime_factor"].fail("must be >= 0 (0 = as fast as possible)");
+  c.motor_timeout = sim.get<double>("motor_timeout", c.motor_timeout);
+  if (c.motor_timeout <= 0) sim["motor_timeout"].fail("must be > 0 seconds");
+  c.start_timeout = sim.get<double>("start_timeout", c.start_timeout);
+  if (c.start_timeout <= 0) sim["start_timeout"].fail("must be > 0 seconds");
+  c.await_agents = sim.get<bool>("await_agents", c.await_agents);
+  return c;
+}
+
+// One robot as the server sees it: where it lives, its topics, who drives it.
+struct SimServer::Robot {
+  sim::World* world = nullptr;
+  std::size_t index = 0;
+  RobotDescription description;
+  dds::Writer<SensorFrame> sensors;
+  dds::Reader<MotorFrame> motors;
+  std::string driver;            // agent id, empty when free
+  uint64_t driven_since = 0;
+  std::vector<double> x, y;      // current sensors, motors to apply
+  bool answered = false;         // lockstep: motors for the current step arrived
+  std::vector<MotorFrame> inbox;  // reused buffer for take()
+  SensorFrame frame;             // reused sensor frame
+  uint64_t foreign_frames = 0;   // motor frames from an agent that does not drive it
+};
+
+SimServer::SimServer(dds::Participant& participant, ServerConfig config,
+                     std::vector<std::unique_ptr<sim::World>> worlds)
+    : participant_(participant),
+      config_(std::move(config)),
+      worlds_(std::move(worlds)),
+      signal_(std::make_shared<dds::Signal>()),
+      descriptions_(participant.create_writer<RobotDescription>(topic::kRobots, qos::description())),
+      drive_(participant.create_writer<DriveStatus>(topic::kDrive, qos::description())),
+      events_(participant.create_writer<Event>(topic::kEvents, qos::events())),
+      attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
+      commands_(participant.create_reader<SimCommand>(topic::kSimCommands, qos::commands(), signal_)),
+      nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
+      status_(participant, NodeStatus{config_.id, NodeRole::sim, NodeState::starting, "", "", 0, "", "", 0, 0, ""}) {
+  for (auto& world : worlds_) {
+    for (std::size_t i = 0; i < world->robot_count(); ++i) {
+      const auto& info = world->robot_info(i);
+      validate_id(info.id, "robot id");
+      for (const auto& other : robots_)
+        if (other->description.robot_id == info.id)
+          throw std::invalid_argument("robot id '" + info.id + "' is used twice; ids must be unique per domain");
+      auto r = std::make_unique<Robot>();
+      r->world = world.get();
+      r->index = i;
+      r->description = RobotDescription{info.id, info.kind, config_.id, world->name(), info.sensor_names,
+                                        info.motor_names, world->params().step_size,
+                                        static_cast<uint32_t>(world->params().control_interval),
+                                        config_.lockstep};
+      r->sensors = participant.create_writer<SensorFrame>(topic::sensors(info.id), qos::frames());
+      r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::frame_reader(), signal_);
+      r->x.assign(info.sensor_names.size(), 0.0);
+      r->y.assign(info.motor_names.size(), 0.0);
+      r->frame.robot_id = info.id;
+      robots_.push_back(std::move(r));
+    }
+  }
+  if (robots_.empty()) throw std::invalid_argument("the simulation has no robots");
+}
+
+SimServer::~SimServer() = default;
+
+void SimServer::announce() {
+  for (const auto& r : robots_) {
+    descriptions_.write(r->description);
+    publish_drive(*r, "");
+    spdlog::info("serving {} '{}' in world '{}': {} sensors, {} motors", r->description.kind,
+                 r->description.robot_id, r->description.world, r->x.size(), r->y.size());
+  }
+}
+
+void SimServer::publish_drive(const Robot& r, const std::string& message) {
+  drive_.write(DriveStatus{r.description.robot_id, r.driver, config_.id,
+                           r.driver.empty() ? DriveState::free : DriveState::driven, r.driven_since, message});
+}
+
+void SimServer::publish_event(const std::string& kind, const std::string& text) {
+  const double t = worlds_.empty() ? 0.0 : worlds_.front()->time();
+  events_.write(Event{config_.id, step_, t, kind, text});
+}
+
+SimServer::Robot* SimServer::find_robot_for(const AttachRequest& req) {
+  for (auto& r : robots_) {
+    if (!req.robot_id.empty() && r->description.robot_id != req.robot_id) continue;
+    if (!req.robot_kind.empty() && r->description.kind != req.robot_kind) continue;
+    // By id: that robot whatever its state; otherwise the first free one.
+    if (req.robot_id.empty() && !r->driver.empty() && r->driver != req.agent_id) continue;
+    return r.get();
+  }
+  return nullptr;
+}
+
+void SimServer::attach(Robot& r, const std::string& agent_id, const std::string& message) {
+  r.driver = agent_id;
+  r.driven_since = step_;
+  r.answered = false;
+  publish_drive(r, message);
+  publish_event(agent_id.empty() ? "detach" : "attach", message);
+  spdlog::info("{}", message);
+}
+
+void SimServer::handle_attach_requests() {
+  for (const auto& req : attach_requests_.take()) {
+    if (req.detach) {
+      for (auto& r : robots_)
+        if (r->driver == req.agent_id) {
+          std::fill(r->y.begin(), r->y.end(), 0.0);  // a robot without a driver gets safe motors
+          attach(*r, "", "agent " + req.agent_id + " detached from " + r->description.robot_id);
+        }
+      continue;
+    }
+    Robot* r = find_robot_for(req);
+    if (!r) continue;  // another server may have it
+    if (r->driver == req.agent_id) {
+      publish_drive(*r, "");  // a repeated request: confirm
+    } else if (r->driver.empty()) {
+      attach(*r, req.agent_id, "agent " + req.agent_id + " drives " + r->description.robot_id + " from step " +
+                                   std::to_string(step_));
+    } else if (req.take_over) {
+      attach(*r, req.agent_id, "agent " + req.agent_id + " took " + r->description.robot_id + " over from " +
+                                   r->driver + " at step " + std::to_string(step_));
+    } else {
+      const std::string why = "refused agent " + req.agent_id + ": robot " + r->description.robot_id +
+                              " is driven by " + r->driver + " (ask with take-over to replace it)";
+      spdlog::warn("{}", why);
+      publish_drive(*r, why);
+      publish_event("attach_refused", why);
+    }
+  }
+}
+
+void SimServer::handle_commands() {
+  for (const auto& cmd : commands_.take()) {
+    if (cmd.sim_id != config_.id && cmd.sim_id != "*") continue;
+    switch (cmd.kind) {
+      case SimCommandKind::pause:
+        paused_ = true;
+        status_.set_state(NodeState::paused);
+        break;
+      case SimCommandKind::resume:
+        paused_ = false;
+        status_.set_state(NodeState::running);
+        pace_origin_ = Clock::now();
+        pace_origin_step_ = step_;
+        break;
+      case SimCommandKind::step:
+        single_step_ = true;
+        break;
+      case SimCommandKind::reset:
+        for (auto& w : worlds_) w->reset();
+        for (auto& r : robots_) std::fill(r->y.begin(), r->y.end(), 0.0);
+        break;
+      case SimCommandKind::set_speed:
+        if (cmd.value < 0 || !std::isfinite(cmd.value)) {
+          publish_event("command_refused", "real-time factor must be >= 0");
+          continue;
+        }
+        config_.realtime_factor = cmd.value;
+        pace_origin_ = Clock::now();
+        pace_origin_step_ = step_;
+        break;
+      case SimCommandKind::quit:
+        quit_ = true;
+        break;
+    }
+    spdlog::info("command from {}: {}", cmd.sender_id, static_cast<int>(cmd.kind));
+    publish_event("command", "from " + cmd.sender_id + ": kind " + std::to_string(static_cast<int>(cmd.kind)) +
+                                 " value " + std::to_string(cmd.value));
+  }
+}
+
+// Lockstep starts when every robot is driven by a running agent and every
+// sensor topic is read by its agent and the expected loggers.
+bool SimServer::start_condition_met(std::string& missing) {
+  nodes_.take(known_nodes_);
+  auto running = [&](const std::string& id) {
+    for (auto it = known_nodes_.rbegin(); it != known_nodes_.rend(); ++it)
+      if (it->node_id == id) return it->state == NodeState::running;
+    return false;
+  };
+  for (const auto& r : robots_) {
+    if (config_.await_agents && r->driver.empty()) {
+      missing = "no agent attached to robot " + r->description.robot_id;
+      return false;
+    }
+    if (!r->driver.empty() && !running(r->driver)) {
+      missing = "agent " + r->driver + " of robot " + r->description.robot_id + " is not running yet";
+      return false;
+    }
+    const int readers = (r->driver.empty() ? 0 : 1) + config_.loggers;
+    if (r->sensors.matched_readers() < readers) {
+      missing = "robot " + r->description.robot_id + ": " + std::to_string(r->sensors.matched_readers()) + " of " +
+                std::to_string(readers) + " readers (agent + " + std::to_string(config_.loggers) +
+                " logger) of its sensors matched";
+      return false;
+    }
+  }
+  return true;
+}
+
+void SimServer::wait_for_start() {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(config_.start_timeout);
+  std::string missing;
+  auto last_report = Clock::now();
+  while (!start_condition_met(missing)) {
+    if (Clock::now() > deadline)
+      throw RunError("not started within " + std::to_string(config_.start_timeout) + " s: " + missing +
+                     ". Is every controller_agent and logger_service running with the same DDS domain (" +
+                     std::to_string(participant_.domain()) + ") and network profile?");
+    if (Clock::now() - last_report > 5s) {
+      spdlog::info("waiting to start: {}", missing);
+      last_report = Clock::now();
+    }
+    signal_->wait(50ms);
+    handle_attach_requests();
+    handle_commands();
+    if (quit_) return;
+  }
+}
+
+void SimServer::publish_sensors() {
+  for (auto& r : robots_) {
+    r->world->sensors(r->index, r->x.data(), r->x.size());
+    r->frame.step = step_;
+    r->frame.sim_time = r->world->time();
+    r->frame.values = r->x;
+    r->sensors.write(r->frame);
+    r->answered = false;
+  }
+}
+
+// Takes the motor frames that arrived; in lockstep only the answer to the
+// current step counts, free-running takes the newest.
+void SimServer::take_motors(bool lockstep) {
+  for (auto& r : robots_) {
+    r->inbox.clear();
+    r->motors.take(r->inbox);
+    for (const auto& m : r->inbox) {
+      if (m.agent_id != r->driver) {
+        if (r->foreign_frames++ == 0)
+          spdlog::warn("robot {}: ignoring motors from {}, which does not drive it", r->description.robot_id,
+                       m.agent_id);
+        continue;
+      }
+      if (lockstep && m.step != step_) continue;  // a stale or repeated answer
+      if (m.values.size() != r->y.size()) {
+        spdlog::warn("robot {}: motor frame of {} has {} values, the robot has {} motors; ignored",
+                     r->description.robot_id, m.agent_id, m.values.size(), r->y.size());
+        continue;
+      }
+      r->y = m.values;
+      r->answered = true;
+    }
+  }
+}
+
+void SimServer::collect_motors() {
+  if (!config_.lockstep) {
+    take_motors(false);
+    return;
+  }
+  const auto start = Clock::now();
+  auto last_send = start;
+  for (;;) {
+    take_motors(true);
+    bool all = true;
+    for (const auto& r : robots_) all = all && (r->driver.empty() || r->answered);
+    if (all) return;
+    const auto now = Clock::now();
+    if (now - start > std::chrono::duration<double>(config_.motor_timeout)) {
+      for (const auto& r : robots_)
+        if (!r->driver.empty() && !r->answered) {
+          ++motor_timeouts_;
+          spdlog::warn("robot {}: no motors for step {} from agent {} within {} s; stepping with its last motors",
+                       r->description.robot_id, step_, r->driver, config_.motor_timeout);
+          publish_event("motor_timeout", "robot " + r->description.robot_id + " step " + std::to_string(step_));
+        }
+      return;
+    }
+    // Discovery is asymmetric: a reader may learn of our writer after the
+    // frame went out. Resending is harmless: agents answer a repeat from cache.
+    if (now - last_send > std::chrono::duration<double>(config_.resend_after)) {
+      for (auto& r : robots_)
+        if (!r->driver.empty() && !r->answered) r->sensors.write(r->frame);
+      last_send = now;
+    }
+    signal_->wait(std::chrono::milliseconds(20));
+    handle_attach_requests();
+  }
+}
+
+void SimServer::apply_motors() {
+  for (auto& r : robots_) {
+    const std::size_t replaced = r->world->set_motors(r->index, r->y.data(), r->y.size());
+    if (replaced > 0) {
+      spdlog::warn("robot {}: {} non-finite motor value(s) at step {} replaced by 0", r->description.robot_id,
+                   replaced, step_);
+      publish_event("nan_motor", "robot " + r->description.robot_id + ": " + std::to_string(replaced) +
+                                     " non-finite motor value(s) replaced by 0");
+    }
+  }
+}
+
+void SimServer::pace() {
+  if (config_.realtime_factor <= 0) return;
+  const double dt = worlds_.front()->params().step_size * worlds_.front()->params().control_interval;
+  const auto target = pace_origin_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                         static_cast<double>(step_ - pace_origin_step_) * dt / config_.realtime_factor));
+  std::this_thread::sleep_until(target);
+}
+
+void SimServer::run() {
+  announce();
+  if (config_.lockstep) wait_for_start();
+  status_.set_state(NodeState::running);
+  spdlog::info("running {} ({}), {}", config_.lockstep ? "in lockstep" : "free",
+               config_.steps ? std::to_string(config_.steps) + " steps" : "until stopped",
+               config_.realtime_factor > 0 ? "real-time factor " + std::to_string(config_.realtime_factor)
+                                           : "as fast as possible");
+  pace_origin_ = Clock::now();
+  pace_origin_step_ = 0;
+  const auto t0 = Clock::now();
+  while (!quit_ && (config_.steps == 0 || step_ < config_.steps)) {
+    handle_attach_requests();
+    handle_commands();
+    if (paused_ && !single_step_) {
+      signal_->wait(50ms);
+      continue;
+    }
+    single_step_ = false;
+    publish_sensors();
+    collect_motors();
+    apply_motors();
+    for (auto& w : worlds_) w->step();
+    ++step_;
+    status_.progress(step_);
+    pace();
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  spdlog::info("done: {} steps in {:.3f} s ({:.0f} steps/s), {} motor timeouts", step_, wall,
+               wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_);
+  publish_event("run_end", std::to_string(step_) + " steps");
+  status_.progress(step_);
+  status_.set_state(NodeState::stopped);
+  // Let readers (the logger above all) receive everything before we leave.
+  for (auto& r : robots_) r->sensors.wait_for_acks(3s);
+  events_.wait_for_acks(1s);
+}
+
+}  // namespace lpz::server

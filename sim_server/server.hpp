@@ -1,0 +1,92 @@
+// The DDS shell around the simulation core: publishes robot descriptions and
+// sensor frames, takes attach requests and motor frames, steps the worlds in
+// lockstep with their agents or free-running, paced to a real-time factor.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lpz/config.hpp"
+#include "lpz/dds/participant.hpp"
+#include "lpz/sim/world.hpp"
+#include "lpz/status.hpp"
+#include "lpz/topics.hpp"
+
+namespace lpz::server {
+
+struct ServerConfig {
+  std::string id = "sim0";
+  bool lockstep = true;
+  double realtime_factor = 0;    // 0: as fast as possible
+  double motor_timeout = 2.0;    // [s] lockstep: warn and step on without an answer
+  double resend_after = 0.1;     // [s] lockstep: resend an unanswered sensor frame
+  double start_timeout = 30;     // [s] lockstep: wait this long for the agents and loggers
+  bool await_agents = true;      // lockstep: start only when every robot is driven
+  int loggers = 0;               // loggers to wait for before step 0
+  uint64_t steps = 0;            // 0: until a quit command
+
+  // Reads the server's keys of the `sim` section (the worlds are the core's).
+  static ServerConfig from_yaml(const config::Node& sim_section);
+};
+
+// Why a run ended badly; the process exits with a non-zero code and this message.
+class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class SimServer {
+ public:
+  SimServer(dds::Participant& participant, ServerConfig config, std::vector<std::unique_ptr<sim::World>> worlds);
+  ~SimServer();
+  // Runs until `steps` control steps are done or a quit command arrives.
+  // Throws RunError when the run cannot go on (e.g. no agent attached in time).
+  void run();
+
+  uint64_t step() const { return step_; }
+  uint64_t motor_timeouts() const { return motor_timeouts_; }
+
+ private:
+  struct Robot;
+
+  void announce();
+  void handle_attach_requests();
+  void handle_commands();
+  void attach(Robot& robot, const std::string& agent_id, const std::string& message);
+  void publish_drive(const Robot& robot, const std::string& message);
+  void publish_event(const std::string& kind, const std::string& text);
+  void wait_for_start();
+  bool start_condition_met(std::string& missing);
+  void publish_sensors();
+  void collect_motors();
+  void take_motors(bool lockstep);
+  void apply_motors();
+  void pace();
+  Robot* find_robot_for(const AttachRequest& request);
+
+  dds::Participant& participant_;
+  ServerConfig config_;
+  std::vector<std::unique_ptr<sim::World>> worlds_;
+  std::vector<std::unique_ptr<Robot>> robots_;
+  std::shared_ptr<dds::Signal> signal_;  // rung by every reader below
+  dds::Writer<RobotDescription> descriptions_;
+  dds::Writer<DriveStatus> drive_;
+  dds::Writer<Event> events_;
+  dds::Reader<AttachRequest> attach_requests_;
+  dds::Reader<SimCommand> commands_;
+  dds::Reader<NodeStatus> nodes_;
+  StatusPublisher status_;
+  std::vector<NodeStatus> known_nodes_;
+
+  uint64_t step_ = 0;  // control steps done; monotonic across resets
+  bool paused_ = false;
+  bool single_step_ = false;
+  bool quit_ = false;
+  uint64_t motor_timeouts_ = 0;
+  std::chrono::steady_clock::time_point pace_origin_;
+  uint64_t pace_origin_step_ = 0;
+};
+
+}  // namespace lpz::server

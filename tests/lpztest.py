@@ -1,0 +1,117 @@
+"""Helpers for the process-level tests: build paths, experiment files, real
+processes over real DDS. Every test gets its own DDS domain id from ctest
+(LPZ_TEST_DOMAIN), so tests can run in parallel without hearing each other,
+and every process uses the default loopback-only network profile unless a test
+creates network namespaces of its own."""
+
+import copy
+import os
+import signal
+import sqlite3
+import subprocess
+import tempfile
+import time
+import unittest
+
+import yaml
+
+SOURCE_DIR = os.environ.get("LPZ_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD_DIR = os.environ.get("LPZ_BUILD_DIR", os.path.join(SOURCE_DIR, "build"))
+DOMAIN = int(os.environ.get("LPZ_TEST_DOMAIN", "7"))
+
+SIM = os.path.join(BUILD_DIR, "sim_server", "sim_server")
+AGENT = os.path.join(BUILD_DIR, "controller_agent", "controller_agent")
+LOGGER = os.path.join(BUILD_DIR, "logger_service", "logger_service")
+
+
+def default_config():
+    with open(os.path.join(SOURCE_DIR, "configs", "shortcircuit_sox.yaml")) as f:
+        return yaml.safe_load(f)
+
+
+class Proc:
+    """A process of ours, its output kept in a file; killed at the end of the test."""
+
+    def __init__(self, argv, log_path, env=None, prefix=()):
+        self.argv = list(prefix) + list(argv)
+        self.log_path = log_path
+        self._log = open(log_path, "w")
+        self.proc = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
+                                     env=env or os.environ.copy(), start_new_session=True)
+
+    def wait(self, timeout):
+        try:
+            return self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            raise AssertionError(f"{self.argv[0]} did not finish within {timeout} s; log:\n{self.output()[-3000:]}")
+
+    def kill(self, sig=signal.SIGKILL):
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+            self.proc.wait(timeout=10)
+
+    def output(self):
+        self._log.flush()
+        with open(self.log_path) as f:
+            return f.read()
+
+
+class ProcessTest(unittest.TestCase):
+    """Base class: a temporary folder, processes cleaned up whatever happens."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="lpztest_")
+        self.procs = []
+
+    def tearDown(self):
+        for p in self.procs:
+            p.kill()
+
+    def write_config(self, cfg, name="exp.yaml"):
+        path = os.path.join(self.tmp, name)
+        with open(path, "w") as f:
+            yaml.safe_dump(cfg, f, sort_keys=False)
+        return path
+
+    def start(self, name, argv, env=None, prefix=()):
+        p = Proc(argv, os.path.join(self.tmp, name + ".log"), env=env, prefix=prefix)
+        self.procs.append(p)
+        return p
+
+    def config(self, steps=1000, domain=DOMAIN, db=None):
+        cfg = copy.deepcopy(default_config())
+        cfg["experiment"]["steps"] = steps
+        cfg["experiment"]["domain"] = domain
+        cfg["logger"]["database"] = db or os.path.join(self.tmp, "run.sqlite")
+        return cfg
+
+    def run_loop(self, cfg, sim_dds, agent_dds, logger_dds=None, timeout=120):
+        """logger, agent and sim as three processes; returns their exit codes."""
+        path = self.write_config(cfg)
+        logger = self.start("logger", [LOGGER, "--config", path, "--dds", logger_dds or sim_dds])
+        agent = self.start("agent", [AGENT, "--config", path, "--agent", cfg["agents"][0]["id"], "--dds", agent_dds])
+        sim = self.start("sim", [SIM, "--config", path, "--dds", sim_dds])
+        codes = {"sim": sim.wait(timeout), "agent": agent.wait(30), "logger": logger.wait(30)}
+        for name, p in (("sim", sim), ("agent", agent), ("logger", logger)):
+            if codes[name] != 0:
+                raise AssertionError(f"{name} exited with {codes[name]}; log:\n{p.output()[-3000:]}")
+        return sim, agent, logger
+
+
+def frames(db, kind, name):
+    """(steps, sim_times, value rows) of one source, ordered by step."""
+    con = sqlite3.connect(db)
+    try:
+        (table,) = con.execute("select table_name from sources where kind=? and name=?", (kind, name)).fetchone()
+        cols = [r[1] for r in con.execute(f'pragma table_info("{table}")')]
+        rows = con.execute(f'select * from "{table}" order by step').fetchall()
+    finally:
+        con.close()
+    steps = [r[cols.index("step")] for r in rows]
+    times = [r[cols.index("sim_time")] for r in rows]
+    value_cols = [i for i, c in enumerate(cols) if c not in ("step", "sim_time")]
+    return steps, times, [[r[i] for i in value_cols] for r in rows]
