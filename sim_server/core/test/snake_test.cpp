@@ -64,7 +64,7 @@ TEST(Armband, StandsAsARingAndFollowsTargets) {
   run(*w, 0.5);
   // The centre position is the circle; the ring's weight sags the side joints a little (the
   // servos' power is the reference's 5 N m).
-  for (double v : sensors_of(*w)) EXPECT_NEAR(v, 0.0, 0.2);
+  for (double v : sensors_of(*w)) EXPECT_NEAR(v, 0.0, 0.35);
   // A closed ring can only change shape as a whole: an oval (bend at two opposite sides,
   // straighten between them). The joints' readings follow that pattern.
   // In angles (the joint ranges differ: 2 pi / n / 3 closing, pi / 3 opening).

@@ -29,7 +29,7 @@ struct WorldParams {
   double erp = 0.3;          // error reduction of joints and contacts without own material softness
   double cfm = 1e-4;         // constraint force mixing (global softness)
   double gravity = -9.81;    // along z [m/s^2]
-  int solver_iterations = 20;
+  int solver_iterations = 10;  // Bullet's default
 };
 
 // Position [m], orientation (quaternion x, y, z, w) and velocities of a robot's main body.
