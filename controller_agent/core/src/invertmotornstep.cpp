@@ -94,7 +94,7 @@ void InvertMotorNStep::on_init(Drand48& rng) {
     v->resize(m);
   At_.resize(m, n);
   AtA_.resize(m, m);
-  work_m_.resize(m, m);
+  work_m_.resize(m);
   dC_.resize(m, n);
   dH_.resize(m, 1);
   RRt_.resize(m, m);

@@ -43,7 +43,7 @@ void Sos::on_init(Drand48& /*rng: Sos draws nothing*/) {
   for (Eigen::VectorXd* v : {&wm_, &z_, &gprime_, &eta_, &zeta_, &mu_, &yd_, &myz_}) v->resize(m);
   Ct_.resize(n, m);
   CCt_.resize(m, m);
-  work_.resize(m, m);
+  work_.resize(m);
   Apinv_.resize(m, n);
   upd_nm_.resize(n, m);
   upd_mn_.resize(m, n);

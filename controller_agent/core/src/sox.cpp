@@ -98,7 +98,7 @@ void Sox::on_init(Drand48& /*rng: Sox draws nothing*/) {
   PL_.resize(m, n);
   PLQ_.resize(m, m);
   QI_.resize(n, m);
-  inv_work_.resize(m, m);
+  inv_work_.resize(m);
   pinv_A_.resize(n, m);
   pinv_L_.resize(n, n);
 }

@@ -43,7 +43,8 @@ TEST(Linalg, Inverse2x2DividesEachElementByTheDeterminant) {
   MatrixXd m(2, 2);
   m << 0.3, 0.7, -0.2, 1.1;
   const double det = 0.3 * 1.1 - 0.7 * -0.2;
-  MatrixXd inv = m, work(2, 2);
+  MatrixXd inv = m;
+  la::InverseWorkspace work(2);
   la::invert_inplace(inv, work);
   EXPECT_EQ(inv(0, 0), 1.1 / det);
   EXPECT_EQ(inv(1, 1), 0.3 / det);
@@ -56,7 +57,8 @@ TEST(Linalg, Inverse2x2DividesEachElementByTheDeterminant) {
 TEST(Linalg, SmallInversesAreInverses) {
   std::mt19937 gen(2);
   for (int n = 1; n <= 8; ++n) {
-    MatrixXd m = random_matrix(n, n, gen, 3.0), inv = m, work(n, n);
+    MatrixXd m = random_matrix(n, n, gen, 3.0), inv = m;
+    la::InverseWorkspace work(n);
     la::invert_inplace(inv, work);
     EXPECT_LT((m * inv - MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-12) << "n = " << n;
   }
@@ -67,7 +69,8 @@ TEST(Linalg, FastLuIsBitEqualToTheReferenceOrderTranscription) {
   for (int n : {4, 5, 7, 16, 17, 32, 33}) {
     for (int rep = 0; rep < 5; ++rep) {
       const MatrixXd m = random_matrix(n, n, gen, 2.0);
-      MatrixXd fast = m, ref = m, work(n, n);
+      MatrixXd fast = m, ref = m;
+      la::InverseWorkspace work(n);
       la::invert_inplace(fast, work);
       la::invert_lu_reference_order(ref);
       ASSERT_TRUE(bit_equal(fast, ref)) << "n = " << n << " rep " << rep;
@@ -79,13 +82,15 @@ TEST(Linalg, LuHasNoPivoting) {
   // Invertible, but the leading element is 0: without pivoting the result is not finite.
   MatrixXd m = MatrixXd::Identity(4, 4);
   m.row(0).swap(m.row(1));
-  MatrixXd inv = m, work(4, 4);
+  MatrixXd inv = m;
+  la::InverseWorkspace work(4);
   la::invert_inplace(inv, work);
   EXPECT_FALSE(inv.allFinite());
   // ... and it differs (slightly) from the pivoted inverse for a generic matrix.
   std::mt19937 gen(4);
   const MatrixXd g = random_matrix(12, 12, gen, 0.5);
-  MatrixXd ours = g, work12(12, 12);
+  MatrixXd ours = g;
+  la::InverseWorkspace work12(12);
   la::invert_inplace(ours, work12);
   const MatrixXd pivoted = g.partialPivLu().inverse();
   EXPECT_LT((ours - pivoted).cwiseAbs().maxCoeff(), 1e-8);
@@ -119,7 +124,8 @@ TEST(Linalg, PseudoInverseRegularisesOnlyWhenNotFinite) {
   EXPECT_TRUE(out.allFinite());
   MatrixXd gram = a * a.transpose();
   gram.diagonal().array() += 1e-8;
-  MatrixXd gi = gram, w(2, 2);
+  MatrixXd gi = gram;
+  la::InverseWorkspace w(2);
   la::invert_inplace(gi, w);
   MatrixXd expected(2, 2);
   la::mul(expected, MatrixXd(a.transpose()), gi);
@@ -136,4 +142,23 @@ TEST(Linalg, ClipLetsNaNThrough) {
   EXPECT_EQ(la::clip(0.1, -0.5), -0.1);
   EXPECT_EQ(la::clip(0.1, 0.05), 0.05);
   EXPECT_TRUE(std::isnan(la::clip(0.1, std::nan(""))));
+}
+
+TEST(Linalg, WideAndBaselineKernelsAgreeBitForBit) {
+  std::mt19937 gen(6);
+  for (int n : {1, 3, 4, 7, 8, 9, 16, 17, 31, 32, 33}) {
+    const MatrixXd a = random_matrix(n, n + 2, gen), b = random_matrix(n + 2, n, gen);
+    const MatrixXd sq = random_matrix(n, n, gen, 2.0);
+    MatrixXd wide(n, n), base(n, n), inv_wide = sq, inv_base = sq;
+    la::InverseWorkspace ws(n);
+    const bool before = la::use_wide_kernels(true);
+    la::mul(wide, a, b);
+    la::invert_inplace(inv_wide, ws);
+    la::use_wide_kernels(false);
+    la::mul(base, a, b);
+    la::invert_inplace(inv_base, ws);
+    la::use_wide_kernels(before);
+    EXPECT_TRUE(bit_equal(wide, base)) << "n = " << n;
+    EXPECT_TRUE(bit_equal(inv_wide, inv_base)) << "n = " << n;
+  }
 }

@@ -44,7 +44,8 @@ class InvertMotorNStep final : public Controller {
   Drand48 noise_rng_{0x1234ABCDu};
   // workspaces
   Eigen::VectorXd xs_, wm_, wn_, xi_, Atxi_, eta_, e_, v_, z_, sigma_, Z_, zeta_, chi_, rho_, yd_, noise_;
-  Eigen::MatrixXd At_, AtA_, work_m_, dC_, dH_, RRt_, Rt_, chiv_, chivAt_, upd_nm_;
+  la::InverseWorkspace work_m_;
+  Eigen::MatrixXd At_, AtA_, dC_, dH_, RRt_, Rt_, chiv_, chivAt_, upd_nm_;
 };
 
 }  // namespace lpz::ctrl

@@ -25,6 +25,25 @@ void mul(Out& out, const Lhs& a, const Rhs& b) {
     for (Index k = 0; k < a.cols(); ++k) out.col(j) += a.col(k) * b(k, j);
 }
 
+// The same product for plain column-major storage, register-blocked: 8 rows x 2 columns of
+// out accumulate in registers over k (ascending, from 0), so the result is bit-identical to
+// the generic version. out(i,j) = out[j*ldo+i], a(i,k) = a[k*lda+i], b(k,j) = b[j*ldb+k].
+void mul_kernel(double* out, Index ldo, const double* a, Index lda, const double* b, Index ldb, Index rows,
+                Index inner, Index cols);
+// The kernel runs with AVX2 vectors where the CPU has them (same results, see linalg.cpp);
+// LPZ_NO_AVX2=1 in the environment or use_wide_kernels(false) selects the SSE2 baseline.
+// use_wide_kernels returns the previous setting.
+bool use_wide_kernels(bool enable);
+bool wide_kernels();
+inline void mul(MatrixXd& out, const MatrixXd& a, const MatrixXd& b) {
+  eigen_assert(a.cols() == b.rows() && out.rows() == a.rows() && out.cols() == b.cols());
+  mul_kernel(out.data(), out.rows(), a.data(), a.rows(), b.data(), b.rows(), a.rows(), a.cols(), b.cols());
+}
+inline void mul(VectorXd& out, const MatrixXd& a, const VectorXd& b) {
+  eigen_assert(a.cols() == b.rows() && out.rows() == a.rows());
+  mul_kernel(out.data(), out.rows(), a.data(), a.rows(), b.data(), b.rows(), a.rows(), a.cols(), 1);
+}
+
 // out = a^T without allocation (out has the transposed shape).
 template <class Out, class In>
 void transpose_into(Out& out, const In& a) {
@@ -74,10 +93,24 @@ void tanh_derivative_into(Out& out, const In& z) {
   }
 }
 
+// Scratch space of the n x n inverse (n >= 4 uses it), sized once so inverting never allocates.
+class InverseWorkspace {
+ public:
+  InverseWorkspace() = default;
+  explicit InverseWorkspace(Index n) { resize(n); }
+  void resize(Index n);
+  Index size() const { return n_; }
+
+ private:
+  friend void invert_inplace(MatrixXd& m, InverseWorkspace& ws);
+  Index n_ = 0;
+  MatrixXd ut_, uinv_, out_;
+  VectorXd acc_, row_;
+};
+
 // In-place inverse with the reference semantics: 1x1 reciprocal, 2x2 and 3x3 closed forms
 // (elements divided by the determinant), larger sizes LU without pivoting.
-// `work` must be square of the same size (used only for n >= 4).
-void invert_inplace(MatrixXd& m, MatrixXd& work);
+void invert_inplace(MatrixXd& m, InverseWorkspace& ws);
 
 // True if no element is NaN or infinite.
 template <class M>
@@ -95,7 +128,8 @@ class PseudoInverse {
   static constexpr double kLambda = 1e-8;
 
  private:
-  MatrixXd at_, gram_, gram_inv_, work_;
+  MatrixXd at_, gram_, gram_inv_;
+  InverseWorkspace work_;
 };
 
 // The straightforward transcription of the reference's LU inverse (one scalar loop per element).

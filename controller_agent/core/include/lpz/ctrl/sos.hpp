@@ -28,7 +28,8 @@ class Sos final : public Controller {
   std::int64_t t_ = 0;
   // workspaces
   Eigen::VectorXd wn_, wn2_, xi_, xd_, v_, wm_, z_, gprime_, eta_, zeta_, mu_, yd_, myz_;
-  Eigen::MatrixXd Ct_, CCt_, work_, Apinv_, upd_nm_, upd_mn_;
+  la::InverseWorkspace work_;
+  Eigen::MatrixXd Ct_, CCt_, Apinv_, upd_nm_, upd_mn_;
   la::PseudoInverse pinv_A_;
 };
 

@@ -53,7 +53,8 @@ class Sox final : public Controller {
   Eigen::MatrixXd CG_, Apinv_, Lplus_, LplusT_, At_, AtG_, upd_nm_, upd_nn_, upd_mn_;
   Eigen::MatrixXd LtL_, AtLtL_, metric_;
   // pseudo 1..3: P (m x n), Q (n x m)
-  Eigen::MatrixXd P_, Q_, PL_, PLQ_, QI_, inv_work_;
+  Eigen::MatrixXd P_, Q_, PL_, PLQ_, QI_;
+  la::InverseWorkspace inv_work_;
   la::PseudoInverse pinv_A_, pinv_L_;
 };
 

@@ -1,0 +1,70 @@
+// No heap allocation per step once running: this binary interposes glibc's malloc family
+// (which operator new and Eigen's aligned allocator both end in) and counts the allocations made
+// inside AgentCore::step and internals() for every controller kind.
+#include <atomic>
+#include <cstddef>
+
+#include <gtest/gtest.h>
+
+#include "lpz/ctrl/agent_core.hpp"
+#include "lpz/ctrl/worlds.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* malloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+}
+
+using namespace lpz::ctrl;
+
+class NoAllocation : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+TEST_P(NoAllocation, PerStepOnceRunning) {
+  const auto [kind, n] = GetParam();
+  WiringConfig wc;
+  wc.noise = NoiseKind::colored;
+  wc.strength = 0.05;
+  AgentCore agent(make_controller(kind), Wiring(wc), 1);
+  agent.init(n, n);
+  TanhWorld world;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 0.1), y(n), xn(n), internals(agent.internal_count());
+  for (int t = 0; t < 60; ++t) {  // past the learning start (InvertMotorNStep: 52nd step)
+    agent.step(x, y);
+    world.advance(x, y, xn);
+    x.swap(xn);
+  }
+  const long before = g_allocations.load();
+  for (int t = 0; t < 200; ++t) {
+    agent.step(x, y);
+    agent.internals(internals);
+    world.advance(x, y, xn);
+    x.swap(xn);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << kind << " n = " << n;
+}
+
+TEST(NoAllocation, TheCounterWorks) {
+  const long before = g_allocations.load();
+  Eigen::VectorXd v(17);
+  v.setZero();
+  EXPECT_GT(g_allocations.load(), before);
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, NoAllocation,
+                         ::testing::Combine(::testing::ValuesIn(controller_kinds()), ::testing::Values(2, 3, 5, 16)));
