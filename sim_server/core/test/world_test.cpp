@@ -156,3 +156,23 @@ TEST(ConfigErrors, UnknownMaterialAndShape) {
 
 }  // namespace
 }  // namespace lpz::sim
+
+namespace lpz::sim {
+namespace {
+
+// The example worlds in configs/worlds/ stay valid and run.
+TEST(Examples, ZooBuildsAndRuns) {
+  auto file = lpz::config::Node::load_file(test::source_path("configs/worlds/zoo.yaml"));
+  auto worlds = build_worlds(file["sim"], 1);
+  ASSERT_EQ(worlds.size(), 4u);
+  for (auto& w : worlds) {
+    test::run(*w, 1.0);
+    for (std::size_t r = 0; r < w->robot_count(); ++r)
+      for (double v : test::sensors_of(*w, r)) EXPECT_TRUE(std::isfinite(v)) << w->name() << "/" << w->robot_info(r).id;
+  }
+  // The TwoWheeled on the hill was put down on the terrain, not below it.
+  EXPECT_GT(worlds[3]->robot_state(1).position[2], 0.5);
+}
+
+}  // namespace
+}  // namespace lpz::sim
