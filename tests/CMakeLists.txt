@@ -1,1 +1,29 @@
-# tests
+# Process-level tests: the real executables over real DDS (loopback, or network
+# namespaces the test creates). Each test runs in its own DDS domain so that
+# ctest may run tests in parallel without cross-talk; domains 110..130 belong
+# to the unit tests of common/.
+set(LPZ_TEST_ENV "LPZ_BUILD_DIR=${CMAKE_BINARY_DIR};LPZ_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+set(LPZ_NEXT_TEST_DOMAIN 20)
+
+# lpz_process_test(<name> <unittest id> [TIMEOUT s] [DEPENDS targets...])
+function(lpz_process_test name test_id)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_test(NAME ${name} COMMAND /usr/bin/python3 -m unittest -v ${test_id}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "process" TIMEOUT ${ARG_TIMEOUT}
+           ENVIRONMENT "${LPZ_TEST_ENV};LPZ_TEST_DOMAIN=${LPZ_NEXT_TEST_DOMAIN}")
+  math(EXPR next "${LPZ_NEXT_TEST_DOMAIN} + 1")
+  set(LPZ_NEXT_TEST_DOMAIN ${next} PARENT_SCOPE)
+endfunction()
+
+lpz_process_test(loop_fastdds_fastdds test_loop.Loop.test_fastdds_to_fastdds)
+lpz_process_test(loop_cyclone_cyclone test_loop.Loop.test_cyclone_to_cyclone)
+lpz_process_test(loop_fastdds_sim_cyclone_agent test_loop.Loop.test_fastdds_sim_cyclone_agent)
+lpz_process_test(loop_cyclone_sim_fastdds_agent test_loop.Loop.test_cyclone_sim_fastdds_agent)
+lpz_process_test(late_join_cyclone test_late_join.LateJoin.test_cyclone)
+lpz_process_test(late_join_mixed test_late_join.LateJoin.test_mixed)
+lpz_process_test(two_hosts test_two_hosts)
+lpz_process_test(bad_input test_bad_input)

@@ -1,6 +1,6 @@
 """The first closed loop: sim_server (ShortCircuit), controller_agent (Sox) and
 logger_service as three processes, 1000 lockstep steps, under each vendor and
-in both mixed pairings. Run one pairing: test_loop.py Loop.test_fastdds_to_cyclone"""
+in both mixed pairings. ctest runs each pairing as its own test, in its own DDS domain."""
 
 import sqlite3
 import sys
@@ -10,8 +10,8 @@ from lpztest import DOMAIN, ProcessTest, frames
 
 
 class Loop(ProcessTest):
-    def check_loop(self, sim_dds, agent_dds, domain_offset):
-        cfg = self.config(steps=1000, domain=DOMAIN + domain_offset)
+    def check_loop(self, sim_dds, agent_dds):
+        cfg = self.config(steps=1000, domain=DOMAIN)
         sim, agent, logger = self.run_loop(cfg, sim_dds, agent_dds)
         db = cfg["logger"]["database"]
 
@@ -45,16 +45,16 @@ class Loop(ProcessTest):
         self.assertIn("ShortCircuit", meta[4], "the configuration is recorded as given")
 
     def test_fastdds_to_fastdds(self):
-        self.check_loop("fastdds", "fastdds", 0)
+        self.check_loop("fastdds", "fastdds")
 
     def test_cyclone_to_cyclone(self):
-        self.check_loop("cyclone", "cyclone", 1)
+        self.check_loop("cyclone", "cyclone")
 
     def test_fastdds_sim_cyclone_agent(self):
-        self.check_loop("fastdds", "cyclone", 2)
+        self.check_loop("fastdds", "cyclone")
 
     def test_cyclone_sim_fastdds_agent(self):
-        self.check_loop("cyclone", "fastdds", 3)
+        self.check_loop("cyclone", "fastdds")
 
 
 if __name__ == "__main__":
