@@ -15,6 +15,9 @@ add_library(lpz_controllers STATIC
   core/src/worlds.cpp)
 target_include_directories(lpz_controllers PUBLIC core/include)
 target_link_libraries(lpz_controllers PUBLIC Eigen3::Eigen lpz_config)
+# Never fuse a*b+c into one FMA (even with -march=native): it rounds once instead of twice and the
+# trajectories would leave the reference's (docs/controllers.md, "Reference agreement").
+target_compile_options(lpz_controllers PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 lpz_warnings(lpz_controllers)
 
 # Unit tests of the core.
