@@ -1,5 +1,6 @@
 #include "lpz/sim/environment.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>

@@ -2,8 +2,6 @@
 // A RobotSpec is the robot's const description from YAML; build() creates a fresh Robot.
 #pragma once
 
-#include <functional>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
