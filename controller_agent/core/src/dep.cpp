@@ -13,7 +13,8 @@ Dep::Dep() {
   declare({"epsA", 0, 0, 5, "learning rate of the model (0: A fixed at I)"}, &epsA_);
   declare({"synboost", 5, 0, 100, "gain: rows of C A are normalised to 0.3 synboost"}, &synboost_);
   declare({"urate", 0.1, 0, 5, "update rate of the unnormalised controller C_u"}, &urate_);
-  declare({"indnorm", 1, 0, 1, "1: normalise each row of C; 0: one global norm", true}, &indnorm_);
+  declare({"indnorm", 1, 0, 1, "1: rows of C A normalised to 0.3 synboost; 0: C A as a whole to synboost", true},
+          &indnorm_);
   declare({"timedist", 1, 1, kMaxTimedist, "time distance tau of the velocity correlation (steps)", true},
           &timedist_);
   declare({"regularization", 12, 0, 50, "normalisation regulariser reg = 10^-regularization"}, &regularization_);
@@ -79,11 +80,12 @@ void Dep::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
       C_.row(i) = C_u_.row(i) * normmor_(i);
     }
   } else {
-    double total = 0;
-    for (Eigen::Index i = 0; i < CuA_.rows(); ++i) total += la::sum_of_squares(CuA_.row(i));
-    norming_ = gain / (std::sqrt(total) + reg);
-    normmor_.setConstant(norming_);
-    C_ = C_u_ * norming_;
+    // one global norm as the reference: C = C_u synboost / (|C_u A| + reg), clipped to +-5;
+    // norming is a running average of |C_u A|, only for logging
+    const double norm = std::sqrt(la::sum_of_squares(CuA_.reshaped()));
+    norming_ += (norm - norming_) * 0.3;
+    C_ = C_u_ * (synboost_ / (norm + reg));
+    la::clip_inplace(C_, 5.0);
   }
   // 5. h -= clip_0.05(epsh y_{t-1}) + 0.001 h
   const auto y_tm1 = y_buffer_.col(ring_index(t - 1, kBufferSize));
@@ -92,18 +94,18 @@ void Dep::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   mul(wm_, C_, x_t);
   wm_ += h_;
   la::tanh_into(y, wm_);
-  // 7. model: A += clip_0.05(epsA xdot (ydot - A^T xdot)^T), xdot = x_t - x_{t-1},
-  //    ydot = y_{t-1} - y_{t-2} (the motor change that caused xdot)
-  if (epsA_ != 0 && t >= 2) {
+  y_buffer_.col(ring_index(t, kBufferSize)) = y;
+  // 7. model: A += clip_0.05(xdot (ydot - A^T xdot)^T epsA), xdot = x_t - x_{t-1},
+  //    ydot = y_{t-tau} - y_{t-tau-1} (the motor change that caused xdot), once that history exists
+  if (epsA_ != 0 && t >= tau + 1) {
     xdot_ = x_t - x_tm1;
-    ydot_ = y_tm1 - y_buffer_.col(ring_index(t - 2, kBufferSize));
+    ydot_ = y_buffer_.col(ring_index(t - tau, kBufferSize)) - y_buffer_.col(ring_index(t - tau - 1, kBufferSize));
     la::transpose_into(At_, A_);
     mul(Atx_, At_, xdot_);
     ydot_ -= Atx_;
     la::outer_scaled(upd_nm_, xdot_, ydot_, epsA_);
     la::add_clipped(A_, upd_nm_, 0.05);
   }
-  y_buffer_.col(ring_index(t, kBufferSize)) = y;
   ++t_;
 }
 

@@ -245,6 +245,38 @@ TEST(Dep, RowsOfCHaveTheNormTheNormalisationSets) {
   }
 }
 
+TEST(Dep, GlobalNormalisationScalesCAsAWhole) {
+  Dep dep;
+  dep.set("indnorm", 0);
+  dep.set("synboost", 2);
+  Drand48 rng(1);
+  dep.init(2, 2, rng);
+  run_loop(dep, TanhWorld(), x0_2d(), 50, [&](int t, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    if (t < 2) return;
+    const double cu = (dep.C_update() * dep.A()).norm();
+    ASSERT_GT(cu, 0.0);
+    if (dep.C().cwiseAbs().maxCoeff() < 5) {
+      EXPECT_NEAR((dep.C() * dep.A()).norm(), 2 * cu / (cu + 1e-12), 1e-12);
+    }
+  });
+}
+
+TEST(Dep, ModelLearningUsesTheVelocities) {
+  // the model learns ydot = A^T xdot; on the ShortCircuit xdot_t = y_{t-1} - y_{t-2} = ydot exactly,
+  // so A = I is exact and stays; on the tanh world it is not and A learns
+  Dep exact, learning;
+  exact.set("epsA", 0.1);
+  learning.set("epsA", 0.1);
+  Drand48 rng(1);
+  exact.init(2, 2, rng);
+  learning.init(2, 2, rng);
+  run_loop(exact, ShortCircuitWorld(), x0_2d(), 300);
+  EXPECT_TRUE(bit_equal(exact.A(), Eigen::MatrixXd::Identity(2, 2)));
+  run_loop(learning, TanhWorld(), x0_2d(), 300);
+  EXPECT_FALSE(bit_equal(learning.A(), Eigen::MatrixXd::Identity(2, 2)));
+  EXPECT_TRUE(learning.A().allFinite());
+}
+
 TEST(Dep, ModelFixedByDefault) {
   Dep dep;
   Drand48 rng(1);
