@@ -127,9 +127,12 @@ std::shared_ptr<const WorldDescription> parse_world(const Node& world) {
   d->environment = parse_environment(world);
   const Node robots = world["robots"];
   std::set<std::string> ids;
+  int unplaced = 0;
   for (const auto& item : robots.items()) {
     auto spec = parse_robot(item);
     if (!ids.insert(spec->id).second) item["id"].fail("robot id '" + spec->id + "' is used twice in this world");
+    // Robots without a position go in a row along +y, 3 m apart, instead of inside each other.
+    if (!item.has("position")) spec->placement.y = 3.0 * unplaced++;
     // Put the robot down on the terrain under it.
     spec->placement.z += d->environment.ground_height(spec->placement.x, spec->placement.y);
     d->robots.push_back(std::move(spec));

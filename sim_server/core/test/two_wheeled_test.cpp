@@ -109,5 +109,14 @@ robots:
   EXPECT_GT(gap, 0.8) << "head to head they push against each other instead of passing through";
 }
 
+TEST(TwoWheeled, RobotsWithoutPositionStandInARow) {
+  auto w = world_from("robots: [{id: a, kind: TwoWheeled}, {id: b, kind: TwoWheeled}, {id: c, kind: TwoWheeled}]");
+  run(*w, 0.5);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(w->robot_state(i).position[1], 3.0 * static_cast<double>(i), 1e-3);
+    EXPECT_NEAR(w->robot_state(i).position[0], 0.0, 1e-3);
+  }
+}
+
 }  // namespace
 }  // namespace lpz::sim
