@@ -29,3 +29,8 @@ target_link_libraries(lpz_common_test PRIVATE lpz_common GTest::gtest_main)
 lpz_warnings(lpz_common_test)
 include(GoogleTest)
 gtest_discover_tests(lpz_common_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit")
+
+# The benchmark floor: round trips of the loop's payload on this DDS layer.
+add_executable(lpz_pingpong tools/pingpong.cpp)
+target_link_libraries(lpz_pingpong PRIVATE lpz_common CLI11::CLI11)
+lpz_warnings(lpz_pingpong)

@@ -7,6 +7,7 @@
 //   w.write(frame);
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -67,14 +68,20 @@ class Signal {
  public:
   void notify();
   // Waits until notify() was called since the last wait returned true, or
-  // until the timeout. Returns true if notified.
+  // until the timeout. Returns true if notified. Spins briefly first (see
+  // set_spin): waking a sleeping thread costs tens of microseconds on a VM,
+  // more than a lockstep round trip's own work.
   bool wait(std::chrono::nanoseconds timeout);
+  // How long wait() polls before it sleeps; default LPZ_SPIN_US or 50 us; 0: never spin.
+  void set_spin(std::chrono::microseconds spin) { spin_ = spin; }
 
  private:
   std::mutex mutex_;
   std::condition_variable cv_;
-  uint64_t generation_ = 0;
+  std::atomic<uint64_t> generation_{0};
   uint64_t seen_ = 0;
+  std::chrono::microseconds spin_ = default_spin();
+  static std::chrono::microseconds default_spin();
 };
 
 namespace detail {

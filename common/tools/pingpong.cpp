@@ -1,0 +1,106 @@
+// lpz_pingpong: the floor for the lockstep loop benchmark. Round trips of the
+// loop's own payload (a SensorFrame out, a MotorFrame back) with the loop's
+// QoS, between two processes, on the same DDS layer:
+//   lpz_pingpong pong --dds cyclone --domain 9 &
+//   lpz_pingpong ping --dds fastdds --domain 9 --count 5000 --values 2
+// ping prints "round trips: N in T s = R per s, median rtt M us".
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "lpz/dds/participant.hpp"
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+constexpr uint64_t kQuit = ~0ull;  // step of the frame that tells pong to leave
+
+int pong(lpz::dds::Participant& p, double idle_timeout) {
+  auto in = p.create_reader<lpz::SensorFrame>("lpz/bench/ping", lpz::qos::frame_reader());
+  auto out = p.create_writer<lpz::MotorFrame>("lpz/bench/pong", lpz::qos::frames());
+  lpz::MotorFrame answer{"bench", "pong", 0, {}};
+  std::vector<lpz::SensorFrame> inbox;
+  auto last = Clock::now();
+  while (Clock::now() - last < std::chrono::duration<double>(idle_timeout)) {
+    in.wait(50ms);
+    inbox.clear();
+    in.take(inbox);
+    for (const auto& f : inbox) {
+      if (f.step == kQuit) return 0;
+      answer.step = f.step;
+      answer.values = f.values;
+      out.write(answer);
+      last = Clock::now();
+    }
+  }
+  std::fprintf(stderr, "pong: no ping for %.0f s, leaving\n", idle_timeout);
+  return 1;
+}
+
+int ping(lpz::dds::Participant& p, int count, int values, int warmup) {
+  auto out = p.create_writer<lpz::SensorFrame>("lpz/bench/ping", lpz::qos::frames());
+  auto in = p.create_reader<lpz::MotorFrame>("lpz/bench/pong", lpz::qos::frame_reader());
+  if (!out.wait_for_readers(1, 20s) || !in.signal()) {
+    std::fprintf(stderr, "ping: no pong found\n");
+    return 3;
+  }
+  lpz::SensorFrame frame{"bench", 0, 0, std::vector<double>(static_cast<std::size_t>(values), 0.5)};
+  std::vector<lpz::MotorFrame> inbox;
+  std::vector<double> rtts;
+  rtts.reserve(static_cast<std::size_t>(count));
+  Clock::time_point t0;
+  for (int k = 0; k < warmup + count; ++k) {
+    if (k == warmup) t0 = Clock::now();
+    frame.step = static_cast<uint64_t>(k);
+    const auto sent = Clock::now();
+    out.write(frame);
+    auto resend = sent + 100ms;  // as the loop does: a reader may learn of us late
+    for (bool answered = false; !answered;) {
+      in.wait(10ms);
+      inbox.clear();
+      in.take(inbox);
+      for (const auto& m : inbox) answered = answered || m.step == frame.step;
+      if (!answered && Clock::now() > resend) {
+        out.write(frame);
+        resend = Clock::now() + 100ms;
+      }
+    }
+    if (k >= warmup) rtts.push_back(std::chrono::duration<double, std::micro>(Clock::now() - sent).count());
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  frame.step = kQuit;
+  out.write(frame);
+  out.wait_for_acks(2s);
+  std::nth_element(rtts.begin(), rtts.begin() + static_cast<long>(rtts.size() / 2), rtts.end());
+  std::printf("round trips: %d in %.4f s = %.1f per s, median rtt %.1f us\n", count, wall, count / wall,
+              rtts[rtts.size() / 2]);
+  return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"round trips of the loop's payload over the lpzdds DDS layer (benchmark floor)"};
+  std::string role, vendor = "cyclone";
+  int domain = 9, count = 5000, values = 2, warmup = 200;
+  double idle = 30;
+  app.add_option("role", role, "ping | pong")->required()->check(CLI::IsMember({"ping", "pong"}));
+  app.add_option("--dds", vendor, "fastdds | cyclone");
+  app.add_option("--domain", domain, "DDS domain id");
+  app.add_option("--count", count, "ping: timed round trips");
+  app.add_option("--warmup", warmup, "ping: untimed round trips first");
+  app.add_option("--values", values, "doubles per frame");
+  app.add_option("--idle-timeout", idle, "pong: leave after this many seconds without a ping");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    auto p = lpz::dds::Participant::create(lpz::dds::parse_vendor(vendor), domain, lpz::dds::NetworkProfile::local(),
+                                           "pingpong_" + role);
+    return role == "pong" ? pong(*p, idle) : ping(*p, count, values, warmup);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lpz_pingpong: %s\n", e.what());
+    return 2;
+  }
+}
