@@ -95,9 +95,28 @@ if(TARGET ecb_emu AND TARGET ecb_firmware)
   lpz_warnings(ecb_bench)
 endif()
 
-# ---- the DDS shell (written by the lead) ---------------------------------------------------------------
+# ---- the DDS shell ---------------------------------------------------------------------------------------
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(robot_bridge main.cpp bridge.cpp)
   target_link_libraries(robot_bridge PRIVATE lpz_ecb lpz_common CLI11::CLI11)
   lpz_warnings(robot_bridge)
+
+  # A passive DDS listener the process tests read descriptions, drive and node status from.
+  add_executable(bridge_probe test/bridge_probe.cpp)
+  target_link_libraries(bridge_probe PRIVATE lpz_common CLI11::CLI11)
+  lpz_warnings(bridge_probe)
+
+  # Process tests (tests/test_bridge.py): bridge, agent, logger and the firmware in ecb_emu, each test in
+  # its own DDS domain (60..69 belong to these).
+  if(TARGET ecb_emu AND TARGET ecb_firmware)
+    set(bridge_tests loop garbage replug agent_killed dimensions bad_input)
+    set(bridge_domain 60)
+    foreach(name IN LISTS bridge_tests)
+      add_test(NAME bridge_${name} COMMAND /usr/bin/python3 -m unittest -v test_bridge.Bridge.test_${name}
+               WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests)
+      set_tests_properties(bridge_${name} PROPERTIES LABELS "process" TIMEOUT 120
+        ENVIRONMENT "LPZ_BUILD_DIR=${CMAKE_BINARY_DIR};LPZ_SOURCE_DIR=${CMAKE_SOURCE_DIR};LPZ_TEST_DOMAIN=${bridge_domain}")
+      math(EXPR bridge_domain "${bridge_domain} + 1")
+    endforeach()
+  endif()
 endif()
