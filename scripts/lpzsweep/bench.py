@@ -1,0 +1,88 @@
+"""Benchmark of the two ways to run a sweep: N runs at the same time as N
+separate process sets, or as one batch (one sim_server with N worlds, N agents,
+one logger). Figure: total simulated seconds per wall second, i.e. N runs x
+steps x step size / the wall time from the first process start to the last run
+recorded (start-up, discovery, recording and metrics included: what a sweep pays).
+
+    scripts/sweep.py bench [--runs 1 2 4 8] [--steps 2000] [--robot TwoWheeled]
+"""
+
+import os
+import shutil
+import sys
+import tempfile
+import time
+
+import yaml
+
+from . import scheduler, spec
+
+ROBOTS = {
+    "TwoWheeled": {"id": "nimm2", "kind": "TwoWheeled"},
+    "ShortCircuit": {"id": "sc0", "kind": "ShortCircuit", "channels": 2},
+    "Barrel": {"id": "barrel", "kind": "Barrel"},
+}
+
+
+def bench_sweep_file(folder, robot, steps, runs):
+    """A sweep of `runs` seeds of Sox driving one robot."""
+    entry = ROBOTS[robot]
+    base = {
+        "experiment": {"name": "bench", "seed": 1, "steps": steps, "domain": 0},
+        "sim": {"id": "sim0", "mode": "lockstep", "step_size": 0.01, "control_interval": 1, "realtime_factor": 0,
+                "motor_timeout": 2.0, "start_timeout": 60, "robots": [dict(entry)]},
+        "agents": [{"id": "sox0", "robot": entry["id"], "controller": {"kind": "sox", "params": {"epsC": 0.1}},
+                    "wiring": {"kind": "one_to_one", "noise": "colored", "strength": 0.05, "tau": 0.1},
+                    "internals_interval": 1}],
+        "logger": {"id": "log0", "database": "run.sqlite"},
+    }
+    doc = {"name": f"bench{runs}", "base": base, "seeds": {"count": runs, "start": 1},
+           "metrics": ["mean_abs_motor"], "timeout": 900}
+    path = os.path.join(folder, f"bench{runs}.yaml")
+    with open(path, "w") as f:
+        yaml.safe_dump(doc, f, sort_keys=False)
+    return path
+
+
+def measure(build_dir, mode, runs, steps, robot, folder):
+    sweep = spec.load(bench_sweep_file(folder, robot, steps, runs))
+    out = os.path.join(folder, f"{mode}{runs}")
+    sched = scheduler.Scheduler(sweep, out, build_dir, jobs=runs, mode=mode, stream=open(os.devnull, "w"))
+    sched.batch_size = runs
+    start = time.time()
+    records = sched.run()
+    wall = time.time() - start
+    failed = [r for r in records.values() if r["status"] != "ok"]
+    if failed:
+        raise RuntimeError(f"{mode} x{runs}: {failed[0]['error']}")
+    return runs * steps * 0.01 / wall, wall
+
+
+def add_parser(sub, default_build):
+    p = sub.add_parser("bench", help="simulated seconds per wall second: separate runs vs one batched sim_server")
+    p.add_argument("--runs", type=int, nargs="+", default=[1, 2, 4, 8], help="parallel runs to measure")
+    p.add_argument("--steps", type=int, default=2000, help="control steps per run (0.01 s each)")
+    p.add_argument("--robot", choices=sorted(ROBOTS), default="TwoWheeled")
+    p.add_argument("--repeat", type=int, default=1, help="measure each case this often, keep the best")
+    p.add_argument("--build", default=default_build)
+    p.set_defaults(func=main)
+
+
+def main(args):
+    folder = tempfile.mkdtemp(prefix="lpzsweep_bench_")
+    print(f"{args.robot} driven by sox, {args.steps} steps of 0.01 s per run; {os.cpu_count()} cores; "
+          f"load average {os.getloadavg()[0]:.1f} at the start")
+    print("simulated seconds per wall second, all runs together (wall time in brackets)")
+    print(f"{'parallel runs':>14} {'separate':>18} {'batch':>18}")
+    try:
+        for runs in args.runs:
+            cells = []
+            for mode in ("separate", "batch"):
+                best = max((measure(args.build, mode, runs, args.steps, args.robot, folder)
+                            for _ in range(args.repeat)), key=lambda m: m[0])
+                cells.append(f"{best[0]:9.1f} ({best[1]:5.1f} s)")
+            print(f"{runs:>14} {cells[0]:>18} {cells[1]:>18}", flush=True)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    print(f"load average {os.getloadavg()[0]:.1f} at the end", file=sys.stdout)
+    return 0

@@ -1,0 +1,143 @@
+"""The processes of one run or batch (logger_service, controller_agents,
+sim_server, as scripts/run_experiment.py starts them), watched without
+blocking so that one scheduler thread can keep many sets going."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import run_experiment  # noqa: E402  (scripts/run_experiment.py: where the executables are)
+
+PIDS_FILE = "pids"
+LOGGER_LOST_FRAMES = "exited with 5"  # logger_service: frames were missing
+GRACE = 15.0  # [s] for the agents and the logger to finish after the sim_server did
+
+
+def binaries(build_dir):
+    """{process name: executable}; SystemExit naming the missing one (run_experiment's check)."""
+    return {name: run_experiment.binary(build_dir, name) for name in ("sim_server", "controller_agent",
+                                                                      "logger_service")}
+
+
+class Outcome:
+    def __init__(self, codes, failures, wall):
+        self.codes = codes        # process name -> exit code
+        self.failures = failures  # [(process name, message)]
+        self.wall = wall
+
+    @property
+    def ok(self):
+        return not self.failures
+
+
+class ProcessSet:
+    """logger, agents, sim for one experiment file in one DDS domain; logs in work_dir."""
+
+    def __init__(self, exe, config_file, agent_ids, work_dir, domain, timeout, vendor=None):
+        self.work_dir = work_dir
+        self.start = time.time()
+        self.deadline = self.start + timeout
+        self.sim_done_at = None
+        common = ["--config", config_file, "--domain", str(domain.id)] + (["--dds", vendor] if vendor else [])
+        self.procs = {"logger_service": self._spawn("logger_service", [exe["logger_service"]] + common, domain)}
+        for agent in agent_ids:
+            self.procs["agent_" + agent] = self._spawn("agent_" + agent, [exe["controller_agent"]] + common
+                                                       + ["--agent", agent], domain)
+        self.procs["sim_server"] = self._spawn("sim_server", [exe["sim_server"]] + common, domain)
+        self._write_pids()
+
+    def _spawn(self, name, argv, domain):
+        log = open(os.path.join(self.work_dir, name + ".log"), "w")
+        # Own session: killed as a group. The domain's lock fd is inherited (see domains.py).
+        proc = subprocess.Popen(argv, cwd=self.work_dir, stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True, pass_fds=(domain.fd,))
+        log.close()
+        return proc
+
+    def _write_pids(self):
+        with open(os.path.join(self.work_dir, PIDS_FILE), "w") as f:
+            for p in self.procs.values():
+                f.write(f"{p.pid} {start_time(p.pid)}\n")
+
+    def poll(self):
+        """None while running, else the Outcome (the set is cleaned up)."""
+        codes = {name: p.poll() for name, p in self.procs.items()}
+        failed = [name for name, c in codes.items() if c not in (None, 0)]
+        now = time.time()
+        if codes["sim_server"] == 0 and self.sim_done_at is None:
+            self.sim_done_at = now
+        if failed:
+            self.kill()
+            return Outcome(self._codes(), [(n, f"{n} exited with {codes[n]}: {self.error_line(n)}") for n in failed],
+                           now - self.start)
+        if all(c == 0 for c in codes.values()):
+            return Outcome(codes, [], now - self.start)
+        if now > self.deadline or (self.sim_done_at and now - self.sim_done_at > GRACE):
+            waiting = [n for n, c in codes.items() if c is None]
+            self.kill()
+            why = "the run's timeout" if now > self.deadline else f"{GRACE:.0f} s after the sim_server ended"
+            return Outcome(self._codes(), [(n, f"{n} still running at {why}: {self.error_line(n)}")
+                                           for n in waiting], now - self.start)
+        return None
+
+    def _codes(self):
+        return {name: p.poll() for name, p in self.procs.items()}
+
+    def kill(self):
+        for p in self.procs.values():
+            if p.poll() is None:
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                p.wait()
+
+    def log_text(self, name):
+        try:
+            with open(os.path.join(self.work_dir, name + ".log"), errors="replace") as f:
+                return f.read()
+        except OSError:
+            return ""
+
+    def error_line(self, name):
+        return error_line(self.log_text(name))
+
+
+def error_line(text):
+    """The line that says why a process failed: its main()'s message, else the last error, else the last line."""
+    lines = [l.strip() for l in text.splitlines() if l.strip()]
+    for marker in (": configuration error:", ": error:"):
+        for line in reversed(lines):
+            if marker in line:
+                return line
+    for line in reversed(lines):
+        if "error" in line.lower() or line.split(":")[0] in ("sim_server", "controller_agent", "logger_service"):
+            return line
+    return lines[-1] if lines else "(no output)"
+
+
+def start_time(pid):
+    """The process's start time in clock ticks (field 22 of /proc/pid/stat): tells a reused pid apart."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return int(f.read().rsplit(")", 1)[1].split()[19])
+    except (OSError, IndexError, ValueError):
+        return -1
+
+
+def kill_orphans(work_dir):
+    """Kills what a killed sweep left running in this folder (its pids file), if still the same processes."""
+    try:
+        with open(os.path.join(work_dir, PIDS_FILE)) as f:
+            entries = [line.split() for line in f if line.strip()]
+    except OSError:
+        return
+    for pid, started in entries:
+        if start_time(int(pid)) == int(started) != -1:
+            try:
+                os.killpg(int(pid), signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass

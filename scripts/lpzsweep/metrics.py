@@ -1,0 +1,242 @@
+"""Metrics of one run, computed from its recording: the first agent's robot
+(agents[0].robot; without agents the first robot) and that agent's internals.
+
+Per-step series (docs/sweeps.md says why each is computed as it is):
+  abs_motor    mean |y| over the motors
+  abs_sensor   mean |x| over the sensors
+  speed        body speed [m/s]: the planar speed hypot(vx, vy) of the robot's pose source
+               (pose:<robot>, recorded when the sim_server publishes poses); without one,
+               estimated from the sensors: TwoWheeled and FourWheeled from
+               the wheel-speed sensors (mean wheel rate x max speed x wheel radius),
+               Barrel from the rolling angle atan2(axis_x, axis_z); other robots (ShortCircuit,
+               snakes, ...) have no body reading in the recording: the speed in sensor space
+               |x_{t+1} - x_t| / dt [1/s] stands in
+  model_error  squared error of the controller's own forward model, mean over the sensors:
+               x_{t+1} - (A_t y_t + S_t x_t + b_t) with A, S, b from the internals at step t
+               (S or b left out if the controller has none); a controller without A in its
+               internals: the residual of the best linear model x_{t+1} ~ A y_t + S x_t + b
+               fitted to the whole run (least squares)
+Metrics: the means of the series (mean_abs_motor, ...), and time-to-threshold metrics:
+the sim time at which the series, averaged over the last `window` steps, first exceeds `above`.
+"""
+
+import math
+
+import numpy as np
+
+from .recording import read_source
+
+METRIC_NAMES = ("mean_abs_motor", "mean_abs_sensor", "model_error", "speed")
+SERIES_NAMES = ("abs_motor", "abs_sensor", "model_error", "speed")
+SERIES_OF_METRIC = {"mean_abs_motor": "abs_motor", "mean_abs_sensor": "abs_sensor",
+                    "model_error": "model_error", "speed": "speed"}
+
+WHEELS = {  # kind: (sensor names, wheel radius [m], default max speed [rad/s]), docs/simulator.md
+    "TwoWheeled": (("wheel_left", "wheel_right"), 0.255, 12.0),
+    "FourWheeled": (("wheel_front_left", "wheel_front_right", "wheel_rear_left", "wheel_rear_right"), 1 / 6, 15.0),
+}
+BARREL_RADIUS = 0.5
+
+
+class MetricError(RuntimeError):
+    pass
+
+
+class IncompleteRecording(MetricError):
+    """Frames are missing: the metrics would describe another run. Worth a retry
+    (the logger can lose frames when it falls behind on a loaded machine)."""
+
+
+def columns(metrics):
+    """The CSV columns the metrics fill, in order."""
+    out = []
+    for m in metrics:
+        name = m if isinstance(m, str) else m["name"]
+        out.append(name)
+        if name in ("speed", "model_error"):
+            out.append(name + "_from")
+    return out
+
+
+def compute(db, config, metrics):
+    robot, agent = primary_ids(config)
+    series = Series(db, robot, agent, robot_entry(config, robot))
+    check_complete(series, config, robot, agent)
+    values = {}
+    for m in metrics:
+        if isinstance(m, str):
+            values[m] = _mean(series.get(SERIES_OF_METRIC[m])[1])
+            if m in ("speed", "model_error"):
+                values[m + "_from"] = series.origin[m]
+        else:
+            values[m["name"]] = time_to_exceed(*series.get(m["series"]), m["above"], m["window"])
+    return values
+
+
+def check_complete(series, config, robot, agent):
+    """Every step 0..steps-1 of the robot's sensors and motors, and the agent's internals
+    every internals_interval-th step: the logger's own count starts at the first frame it got."""
+    steps = int(config["experiment"].get("steps") or 0)
+    if steps <= 0:
+        return
+    expected = np.arange(steps)
+    for kind, got in (("sensors", series.sensor_steps), ("motors", series.motor_steps)):
+        _expect(kind, robot, got, expected)
+    if series.internals is not None:
+        interval = int(config["agents"][0].get("internals_interval", 1) or 1)
+        _expect("internals", agent, series.internals.steps, np.arange(0, steps, interval))
+
+
+def _expect(kind, name, got, expected):
+    if not np.array_equal(got, expected):
+        missing = np.setdiff1d(expected, got)
+        where = f"missing steps {', '.join(map(str, missing[:5]))}{' ...' if len(missing) > 5 else ''}"
+        raise IncompleteRecording(f"recording incomplete: {kind} {name} has {len(got)} of {len(expected)} "
+                                  f"frames ({where})")
+
+
+def primary_ids(config):
+    agents = config.get("agents") or []
+    if agents:
+        return agents[0]["robot"], agents[0]["id"]
+    robots = all_robots(config)
+    if not robots:
+        raise MetricError("the experiment has no robots")
+    return robots[0]["id"], None
+
+
+def all_robots(config):
+    sim = config.get("sim") or {}
+    robots = list(sim.get("robots") or [])
+    for world in sim.get("worlds") or []:
+        robots += world.get("robots") or []
+    return robots
+
+
+def robot_entry(config, robot_id):
+    for r in all_robots(config):
+        if r.get("id") == robot_id:
+            return r
+    raise MetricError(f"robot '{robot_id}' of agents[0] is not in the sim section")
+
+
+def time_to_exceed(times, values, above, window):
+    """Sim time when the trailing mean over `window` values first exceeds `above`; None if never."""
+    if len(values) < window:
+        return None
+    means = np.convolve(np.nan_to_num(values), np.ones(window) / window, mode="valid")
+    hits = np.nonzero(means > above)[0]
+    return float(times[hits[0] + window - 1]) if hits.size else None
+
+
+def _mean(values):
+    values = values[np.isfinite(values)]
+    return float(values.mean()) if values.size else None
+
+
+class Series:
+    """The per-step series of one robot and its agent; (times, values) each."""
+
+    def __init__(self, db, robot, agent, entry):
+        sensors = read_source(db, "sensors", robot)
+        motors = read_source(db, "motors", robot)
+        if sensors is None or motors is None or not len(sensors.steps) or not len(motors.steps):
+            raise MetricError(f"the recording {db} has no sensor or motor frames of robot '{robot}'")
+        self.entry = entry
+        self.internals = read_source(db, "internals", agent) if agent else None
+        self.pose = read_source(db, "pose", robot)
+        self.sensor_steps, self.motor_steps = sensors.steps, motors.steps
+        steps = np.intersect1d(sensors.steps, motors.steps)
+        self.steps = steps
+        self.times = sensors.times[np.searchsorted(sensors.steps, steps)]
+        self.x = sensors.values[np.searchsorted(sensors.steps, steps)]
+        self.y = motors.values[np.searchsorted(motors.steps, steps)]
+        self.sensor_names = sensors.names
+        self.origin = {}
+        self._cache = {}
+
+    def get(self, name):
+        if name not in self._cache:
+            self._cache[name] = getattr(self, "_" + name)()
+        return self._cache[name]
+
+    def _abs_motor(self):
+        return self.times, np.mean(np.abs(self.y), axis=1)
+
+    def _abs_sensor(self):
+        return self.times, np.mean(np.abs(self.x), axis=1)
+
+    def _next(self):
+        """Rows t whose next step t+1 was recorded too (x_{t+1} is the answer to y_t)."""
+        return np.nonzero(np.diff(self.steps) == 1)[0]
+
+    def _speed(self):
+        kind = self.entry.get("kind")
+        if self.pose is not None and len(self.pose.steps) and {"vx", "vy"} <= set(self.pose.names):
+            self.origin["speed"] = "body pose"
+            return self.pose.times, np.hypot(self.pose.column("vx"), self.pose.column("vy"))
+        if kind in WHEELS and all(n in self.sensor_names for n in WHEELS[kind][0]):
+            names, radius, default_speed = WHEELS[kind]
+            wheels = np.stack([self.x[:, self.sensor_names.index(n)] for n in names], axis=1)
+            self.origin["speed"] = "wheel sensors"
+            return self.times, np.abs(wheels.mean(axis=1)) * float(self.entry.get("speed", default_speed)) * radius
+        t = self._next()
+        dt = self.times[t + 1] - self.times[t]
+        if kind == "Barrel":
+            angle = np.unwrap(np.arctan2(self.x[:, self.sensor_names.index("axis_x")],
+                                         self.x[:, self.sensor_names.index("axis_z")]))
+            self.origin["speed"] = "barrel rolling angle"
+            return self.times[t + 1], np.abs(angle[t + 1] - angle[t]) / dt * BARREL_RADIUS
+        self.origin["speed"] = "sensor space"
+        return self.times[t + 1], np.linalg.norm(self.x[t + 1] - self.x[t], axis=1) / dt
+
+    def _model_error(self):
+        model = self._internal_model()
+        t = self._next()
+        if model is not None:
+            self.origin["model_error"] = "internals " + ",".join(model["parts"])
+            return self._internal_model_error(model, t)
+        self.origin["model_error"] = "linear fit"
+        features = np.hstack([self.y[t], self.x[t], np.ones((len(t), 1))])
+        target = self.x[t + 1]
+        coef, *_ = np.linalg.lstsq(features, target, rcond=None)
+        return self.times[t + 1], np.mean((target - features @ coef) ** 2, axis=1)
+
+    def _internal_model(self):
+        """A (n x m), S (n x n), b (n) of the controller per internals frame, if it has A."""
+        src = self.internals
+        n, m = self.x.shape[1], self.y.shape[1]
+        if src is None or "A[0,0]" not in src.names:
+            return None
+        def matrix(name, rows, cols):
+            idx = [src.names.index(f"{name}[{i},{j}]") for i in range(rows) for j in range(cols)]
+            return src.values[:, idx].reshape(len(src.steps), rows, cols)
+        model = {"parts": ["A"], "A": matrix("A", n, m)}
+        if f"S[{n - 1},{n - 1}]" in src.names:
+            model["parts"].append("S")
+            model["S"] = matrix("S", n, n)
+        bias = "b" if "b[0]" in src.names else ("B" if "B[0]" in src.names else None)
+        if bias:
+            model["parts"].append(bias)
+            model["b"] = src.values[:, [src.names.index(f"{bias}[{i}]") for i in range(n)]]
+        return model
+
+    def _internal_model_error(self, model, t):
+        """Errors at the rows t whose internals were recorded at that step."""
+        pos = np.searchsorted(self.internals.steps, self.steps[t])
+        pos = np.minimum(pos, len(self.internals.steps) - 1)
+        have = self.internals.steps[pos] == self.steps[t]
+        t, pos = t[have], pos[have]
+        pred = np.einsum("tij,tj->ti", model["A"][pos], self.y[t])
+        if "S" in model:
+            pred += np.einsum("tij,tj->ti", model["S"][pos], self.x[t])
+        if "b" in model:
+            pred += model["b"][pos]
+        return self.times[t + 1], np.mean((self.x[t + 1] - pred) ** 2, axis=1)
+
+
+def format_value(v):
+    """Shortest text that reads back to the same double (exact comparisons between tables)."""
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    return repr(v) if isinstance(v, float) else str(v)

@@ -1,0 +1,125 @@
+"""Reading a run's SQLite recording (docs/logging.md), and splitting the
+recording of a batch (one logger for many worlds) into one file per run that
+looks as if the run had been recorded alone."""
+
+import os
+import sqlite3
+
+import numpy as np
+
+# The tables beside the per-source data tables; copied (filtered) into a split recording.
+META_TABLES = ("runs", "sources", "channels", "gaps", "events", "parameter_changes", "parameters")
+
+
+class Source:
+    """One source's frames: steps, sim times and a (frames x channels) array; NaN for NULL."""
+
+    def __init__(self, names, steps, times, values):
+        self.names, self.steps, self.times, self.values = names, steps, times, values
+
+    def column(self, name):
+        return self.values[:, self.names.index(name)]
+
+
+def read_source(db, kind, name):
+    """The frames of `kind:name` ordered by step, or None if the recording has no such source."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    try:
+        row = con.execute("select id, table_name from sources where kind=? and name=? order by id desc limit 1",
+                          (kind, name)).fetchone()
+        if row is None:
+            return None
+        source_id, table = row
+        channels = con.execute("select name, table_name, column_name from channels where source_id=? "
+                               "order by position", (source_id,)).fetchall()
+        names = [c[0] for c in channels]
+        parts = sorted({c[1] for c in channels} - {table})
+        frames = _read_table(con, table, [c[2] for c in channels if c[1] == table])
+        steps, times = frames[:, 0], frames[:, 1]
+        values = [frames[:, 2:]]
+        for part in parts:  # continuation tables of very wide sources share the rowid
+            values.append(_read_table(con, part, [c[2] for c in channels if c[1] == part])[:, 2:])
+        values = np.hstack(values) if values[0].size or len(values) > 1 else values[0]
+    finally:
+        con.close()
+    order = np.argsort(steps, kind="stable")
+    return Source(names, steps[order].astype(np.int64), times[order], values[order])
+
+
+def _read_table(con, table, columns):
+    cols = ", ".join(['step', 'sim_time'] + [_quote(c) for c in columns])
+    rows = con.execute(f'select {cols} from {_quote(table)} order by rowid').fetchall()
+    return np.array(rows, dtype=float).reshape(len(rows), 2 + len(columns))
+
+
+def _quote(name):
+    return '"' + name.replace('"', '""') + '"'
+
+
+def source_names(db):
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    try:
+        return con.execute("select kind, name from sources order by id").fetchall()
+    finally:
+        con.close()
+
+
+def split(batch_db, run_db, renames, config_yaml):
+    """Copies the sources of one run out of a batch recording into `run_db`.
+
+    renames: batch id -> the run's own id (robots and agents). Sources, their
+    channels and gaps, the agents' parameters and parameter changes are copied;
+    the tables get the names they would have had in a recording of the run
+    alone; the run row keeps the batch's metadata with the run's own config."""
+    if os.path.exists(run_db):
+        os.remove(run_db)
+    con = sqlite3.connect(run_db)
+    try:
+        con.execute("attach database ? as b", (batch_db,))
+        (version,) = con.execute("pragma b.user_version").fetchone()
+        for (sql,) in con.execute("select sql from b.sqlite_master where type='table' and name in (%s)"
+                                  % ",".join("?" * len(META_TABLES)), META_TABLES).fetchall():
+            con.execute(sql)
+        con.execute(f"pragma user_version = {int(version)}")
+        con.execute("insert into runs select * from b.runs order by id limit 1")
+        con.execute("update runs set config_yaml = ?", (config_yaml,))
+        (run_id,) = con.execute("select id from runs").fetchone()
+        for batch_name, own_name in renames.items():
+            _copy_sources(con, batch_name, own_name, run_id, renames)
+            for table in ("parameters", "parameter_changes"):
+                _copy_owned(con, table, batch_name, own_name)
+        con.commit()
+        con.execute("detach database b")
+    finally:
+        con.close()
+
+
+def _copy_sources(con, batch_name, own_name, run_id, renames):
+    rows = con.execute("select * from b.sources where name=? and run_id=?", (batch_name, run_id)).fetchall()
+    cols = [d[1] for d in con.execute("pragma b.table_info(sources)")]
+    for row in rows:
+        src = dict(zip(cols, row))
+        old_table = src["table_name"]
+        src["name"] = own_name
+        src["table_name"] = f"{src['kind']}_{own_name}"
+        if src.get("robot") in renames:  # internals name the robot their agent drives
+            src["robot"] = renames[src["robot"]]
+        con.execute(f"insert into sources ({','.join(cols)}) values ({','.join('?' * len(cols))})",
+                    [src[c] for c in cols])
+        for part in _tables_of(con, src["id"]):
+            new_part = src["table_name"] + part[len(old_table):]
+            con.execute(f"create table {_quote(new_part)} as select * from b.{_quote(part)}")
+        con.execute("insert into channels select source_id, position, name, ? || substr(table_name, ?), column_name "
+                    "from b.channels where source_id=?", (src["table_name"], len(old_table) + 1, src["id"]))
+        con.execute("insert into gaps select * from b.gaps where source_id=?", (src["id"],))
+
+
+def _tables_of(con, source_id):
+    return [r[0] for r in con.execute("select distinct table_name from b.channels where source_id=? "
+                                      "union select table_name from b.sources where id=?", (source_id, source_id))]
+
+
+def _copy_owned(con, table, batch_name, own_name):
+    cols = [d[1] for d in con.execute(f"pragma b.table_info({table})")]
+    select = ", ".join("? as owner" if c == "owner" else c for c in cols)
+    con.execute(f"insert into {table} select {select} from b.{table} where owner=?", (own_name, batch_name))
