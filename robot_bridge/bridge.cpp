@@ -170,8 +170,9 @@ void RobotBridge::run(const std::atomic<bool>& stop) {
     const auto now = Clock::now();
     handle_attach_requests();
     take_motors(now);
+    const std::vector<double> motors = guard_motors(now);  // before a release, so the stop names the agent
     release_dead_driver(now);
-    exchange(guard_motors(now));
+    exchange(motors);
     report_link(Clock::now(), false);
     pacer_.wait();
   }
