@@ -101,8 +101,6 @@ std::size_t World::body_count() const { return state_->scene.body_count(); }
 
 namespace {
 
-// Keys of the sim section that belong to the server shell; accepted silently here.
-const std::vector<std::string> kShellKeys{"id", "mode", "realtime_factor", "motor_timeout", "start_timeout"};
 const std::vector<std::string> kSolverKeys{"step_size", "control_interval", "erp", "cfm", "gravity", "solver_iterations"};
 
 WorldParams parse_params(const Node& sim) {
@@ -148,7 +146,13 @@ std::vector<std::string> joined(std::initializer_list<const std::vector<std::str
 
 }  // namespace
 
-std::vector<std::unique_ptr<World>> build_worlds(const Node& sim, uint64_t seed) {
+const std::vector<std::string>& default_shell_keys() {
+  static const std::vector<std::string> keys{"id",           "mode",          "realtime_factor", "motor_timeout",
+                                             "start_timeout", "await_agents", "pose_interval"};
+  return keys;
+}
+
+std::vector<std::unique_ptr<World>> build_worlds(const Node& sim, uint64_t seed, const std::vector<std::string>& shell_keys) {
   const WorldParams params = parse_params(sim);
   const std::vector<std::string> single{"robots"}, multi{"worlds"};
   std::vector<std::unique_ptr<World>> worlds;
@@ -157,11 +161,11 @@ std::vector<std::unique_ptr<World>> build_worlds(const Node& sim, uint64_t seed)
     sim.fail(has_robots ? "give either `robots:` (one world) or `worlds:` (a list of worlds), not both"
                         : "missing `robots:` (one world) or `worlds:` (a list of worlds)");
   if (has_robots) {
-    sim.expect_only(joined({&kShellKeys, &kSolverKeys, &single, &environment_keys()}));
+    sim.expect_only(joined({&shell_keys, &kSolverKeys, &single, &environment_keys()}));
     worlds.push_back(std::make_unique<World>("w0", params, parse_world(sim), seed));
     return worlds;
   }
-  sim.expect_only(joined({&kShellKeys, &kSolverKeys, &multi}));
+  sim.expect_only(joined({&shell_keys, &kSolverKeys, &multi}));
   std::set<std::string> names;
   const std::vector<std::string> world_keys{"name", "robots"};
   uint64_t index = 0;

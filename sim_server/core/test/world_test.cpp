@@ -81,10 +81,16 @@ control_interval: 1
 realtime_factor: 0
 motor_timeout: 2.0
 start_timeout: 30
+await_agents: true
+pose_interval: 1
 robots:
   - {id: sc0, kind: ShortCircuit, channels: 2}
 )");
   EXPECT_EQ(worlds.size(), 1u);
+  // The shell may pass its own list of keys.
+  auto node = lpz::config::Node::parse("frame_rate: 5\nrobots: [{id: a, kind: ShortCircuit}]", "x.yaml");
+  EXPECT_EQ(build_worlds(node, 1, {"frame_rate"}).size(), 1u);
+  EXPECT_THROW(build_worlds(node, 1), lpz::config::ConfigError);
 }
 
 TEST(World, SeveralWorlds) {

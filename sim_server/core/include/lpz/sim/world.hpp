@@ -94,6 +94,9 @@ class World {
 // `worlds:` (a list, each with name, ground/arena/obstacles/walls/terrain and robots).
 // Bad input (unknown robot kind, negative step size, missing height-map file, ...) throws
 // lpz::config::ConfigError naming file:line:key and what is allowed.
-std::vector<std::unique_ptr<World>> build_worlds(const lpz::config::Node& sim_section, uint64_t seed);
+// `shell_keys` are keys of the sim section that belong to the server shell: accepted, ignored.
+const std::vector<std::string>& default_shell_keys();  // id, mode, realtime_factor, ...
+std::vector<std::unique_ptr<World>> build_worlds(const lpz::config::Node& sim_section, uint64_t seed,
+                                                 const std::vector<std::string>& shell_keys = default_shell_keys());
 
 }  // namespace lpz::sim
