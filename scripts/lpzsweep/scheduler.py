@@ -132,6 +132,7 @@ class Scheduler:
         waiting = sum(len(u.runs) for u in queue)
         progress = Progress(self.sweep.name, len(self.runs), self.stream)
         running = []
+        progress.show(*self._counts(), 0, waiting)  # what resume found: finished, failed, to run
         try:
             while queue or running:
                 while queue and self._room_for(queue[0], running) and self._start(queue[0]):

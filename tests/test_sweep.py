@@ -1,0 +1,355 @@
+"""Tests of scripts/sweep.py (docs/sweeps.md): the sweep file and its grid,
+isolation of parallel runs, resume after kill -9, a failing run, determinism,
+shards and merge, metrics. The process tests use real executables over DDS
+(short ShortCircuit runs); sweeps take their DDS domains from 140..232."""
+
+import csv
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+import unittest
+
+import numpy as np
+import yaml
+
+from lpztest import BUILD_DIR, SOURCE_DIR, Proc, ProcessTest
+
+SCRIPTS = os.path.join(SOURCE_DIR, "scripts")
+SWEEP = os.path.join(SCRIPTS, "sweep.py")
+sys.path.insert(0, SCRIPTS)
+from lpzsweep import metrics, paths, results, spec  # noqa: E402
+
+METRIC_COLUMNS = ["mean_abs_motor", "mean_abs_sensor", "model_error", "speed", "t_motor"]
+
+
+def base_experiment(steps=300):
+    return {
+        "experiment": {"name": "sweep_test", "seed": 1, "steps": steps, "domain": 140},
+        "sim": {"id": "sim0", "mode": "lockstep", "step_size": 0.01, "control_interval": 1, "realtime_factor": 0,
+                "motor_timeout": 2.0, "start_timeout": 30,
+                "robots": [{"id": "sc0", "kind": "ShortCircuit", "channels": 2}]},
+        "agents": [{"id": "sox0", "robot": "sc0", "controller": {"kind": "sox", "params": {"epsC": 0.1, "epsA": 0.1}},
+                    "wiring": {"kind": "one_to_one", "noise": "colored", "strength": 0.1, "tau": 0.1},
+                    "internals_interval": 1}],
+        "logger": {"id": "log0", "database": "run.sqlite"},
+    }
+
+
+def sweep_doc(grid, seeds, steps=300, **extra):
+    doc = {"name": "t", "base": base_experiment(steps), "grid": grid, "seeds": seeds,
+           "metrics": ["mean_abs_motor", "mean_abs_sensor", "model_error", "speed",
+                       {"name": "t_motor", "series": "abs_motor", "above": 0.2, "window": 10}]}
+    doc.update(extra)
+    return doc
+
+
+class SweepTest(ProcessTest):
+    def write_sweep(self, doc, name="sweep.yaml"):
+        path = os.path.join(self.tmp, name)
+        with open(path, "w") as f:
+            yaml.safe_dump(doc, f, sort_keys=False)
+        return path
+
+    def sweep_argv(self, sweep_file, out, *args):
+        return ["/usr/bin/python3", SWEEP, "run", sweep_file, "--out", out, "--build", BUILD_DIR] + list(args)
+
+    def run_sweep(self, sweep_file, out, *args, expect=0, timeout=180):
+        r = subprocess.run(self.sweep_argv(sweep_file, out, *args), capture_output=True, text=True, timeout=timeout)
+        if r.returncode != expect:
+            raise AssertionError(f"sweep exited with {r.returncode}, expected {expect}:\n{r.stdout}\n{r.stderr[-3000:]}")
+        return r
+
+    @staticmethod
+    def table(out, name="results.csv"):
+        with open(os.path.join(out, name), newline="") as f:
+            return list(csv.DictReader(f))
+
+
+class SweepFile(unittest.TestCase):
+    """The grid and the checks of the sweep file (no processes)."""
+
+    def load(self, doc, tmp_name="s.yaml"):
+        import tempfile
+        folder = tempfile.mkdtemp(prefix="lpzsweep_spec_")
+        path = os.path.join(folder, tmp_name)
+        with open(path, "w") as f:
+            yaml.safe_dump(doc, f)
+        return spec.load(path), path
+
+    def assert_error(self, doc, *fragments):
+        with self.assertRaises(spec.SweepError) as ctx:
+            self.load(doc)
+        for fragment in fragments:
+            self.assertIn(fragment, str(ctx.exception))
+        return str(ctx.exception)
+
+    def test_number_of_runs_is_the_grid_times_the_seeds(self):
+        sweep, path = self.load(sweep_doc({"agents[0].controller.params.epsC": [0.05, 0.1, 0.2],
+                                           "agents[0].wiring.strength": {"range": {"start": 0, "stop": 0.1,
+                                                                                   "step": 0.025}},
+                                           "sim.robots[0].channels": [2, 3]},
+                                          {"count": 5, "start": 3}))
+        self.assertEqual(len(sweep.runs), 3 * 4 * 2 * 5)
+        self.assertEqual(sweep.grid["agents[0].wiring.strength"], [0, 0.025, 0.05, 0.075])  # stop excluded
+        self.assertEqual(sweep.seeds, [3, 4, 5, 6, 7])
+        combos = {(tuple(r.params.values()), r.seed) for r in sweep.runs}
+        self.assertEqual(len(combos), len(sweep.runs))  # every combination once
+        self.assertEqual(len({r.run_id for r in sweep.runs}), len(sweep.runs))
+        listed = subprocess.run(["/usr/bin/python3", SWEEP, "list", path], capture_output=True, text=True)
+        self.assertEqual(listed.returncode, 0, listed.stderr)
+        self.assertEqual(len(listed.stdout.splitlines()), 120)
+
+    def test_values_reach_the_run_experiment(self):
+        sweep, _ = self.load(sweep_doc({"agents[0].controller.params.sense": [1.5],
+                                        "sim.robots[0].channels": [3]}, [7],
+                                       set={"experiment.steps": 123}))
+        (run,) = sweep.runs
+        self.assertEqual(run.config["agents"][0]["controller"]["params"]["sense"], 1.5)  # a new controller param
+        self.assertEqual(run.config["sim"]["robots"][0]["channels"], 3)
+        self.assertEqual(run.config["experiment"]["steps"], 123)
+        self.assertEqual((run.config["experiment"]["seed"], run.config["agents"][0]["seed"]), (7, 7))
+
+    def test_errors_name_the_file_the_key_and_the_problem(self):
+        doc = sweep_doc({"agents[0].controller.params.epsC": [0.1], "agents[0].wirring.strength": [0.1]}, [1])
+        message = self.assert_error(doc, "s.yaml", "grid.agents[0].wirring.strength", "no key 'wirring'")
+        self.assertIn("wiring", message)  # lists the keys that exist
+        self.assert_error(sweep_doc({"agents[3].controller.params.epsC": [0.1]}, [1]), "has 1 entries")
+        self.assert_error(sweep_doc({"agents[0].controller.params.epsC": []}, [1]), "the list of values is empty")
+        self.assert_error(sweep_doc({"agents[0].controller.params.epsC": 0.1}, [1]), "expected a list")
+        self.assert_error(sweep_doc({"agents[0].controller.params.epsC": {"range": {"start": 1, "stop": 0}}}, [1]),
+                          "give no values")
+        self.assert_error(sweep_doc({}, []), "seeds", "non-empty")
+        self.assert_error(dict(sweep_doc({}, [1]), metrics=["speeed"]), "metrics[0]", "unknown metric 'speeed'")
+        self.assert_error(dict(sweep_doc({}, [1]), jobz=2), "jobz", "unknown key")
+        self.assert_error({"grid": {}}, "'base' is missing")
+        self.assert_error(dict(sweep_doc({}, [1]), base="nowhere.yaml"), "base", "cannot read")
+
+    def test_shards_split_the_runs(self):
+        sweep, path = self.load(sweep_doc({"agents[0].controller.params.epsC": [0.1, 0.2, 0.3]}, [1, 2, 3]))
+        shards = [spec.shard(sweep.runs, f"{i}/3") for i in (1, 2, 3)]
+        ids = [r.run_id for s in shards for r in s]
+        self.assertEqual(sorted(ids), sorted(r.run_id for r in sweep.runs))  # each run in exactly one shard
+        self.assertEqual([len(s) for s in shards], [3, 3, 3])
+        with self.assertRaises(spec.SweepError):
+            spec.shard(sweep.runs, "0/3")
+
+    def test_merge_of_shard_tables(self):
+        import tempfile
+        folder = tempfile.mkdtemp(prefix="lpzsweep_merge_")
+        head = ["run_id", "p", "seed", "status", "wall_time", "error", "m"]
+        def write(name, rows):
+            with open(os.path.join(folder, name), "w", newline="") as f:
+                csv.writer(f).writerows([head] + rows)
+            return os.path.join(folder, name)
+        a = write("a.csv", [["r0000-x", "1", "1", "ok", "1.0", "", "0.5"], ["r0002-x", "3", "1", "failed", "1", "e", ""]])
+        b = write("b.csv", [["r0001-x", "2", "1", "ok", "1.0", "", "0.7"], ["r0002-x", "3", "1", "ok", "1", "", "0.9"]])
+        out = os.path.join(folder, "all.csv")
+        r = subprocess.run(["/usr/bin/python3", SWEEP, "merge", a, b, "-o", out], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out, newline="") as f:
+            rows = list(csv.reader(f))
+        self.assertEqual(rows[0], head)
+        self.assertEqual([row[0] for row in rows[1:]], ["r0000-x", "r0001-x", "r0002-x"])
+        self.assertEqual(rows[3][3], "ok")  # the rerun that succeeded wins
+        other = write("c.csv", [])
+        with open(other, "w") as f:
+            f.write("run_id,other\n")
+        r = subprocess.run(["/usr/bin/python3", SWEEP, "merge", a, other, "-o", out], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("columns differ", r.stderr)
+
+    def test_time_to_threshold(self):
+        times = np.arange(10) * 0.1
+        values = np.array([0, 0, 0, 1, 1, 1, 1, 1, 1, 1.0])
+        self.assertAlmostEqual(metrics.time_to_exceed(times, values, 0.5, 1), 0.3)
+        self.assertAlmostEqual(metrics.time_to_exceed(times, values, 0.5, 2), 0.4)  # mean of 2 > 0.5 at step 4
+        self.assertIsNone(metrics.time_to_exceed(times, values, 1.5, 1))
+
+    def test_paths(self):
+        tree = {"a": [{"b": 1}], "p": {"params": {}}}
+        self.assertEqual(paths.get(tree, "a[0].b"), 1)
+        with self.assertRaises(paths.PathError):
+            paths.check(tree, "a[0].c")
+        paths.check(tree, "p.params.anything")  # controller parameters may be new
+        with self.assertRaises(paths.PathError):
+            paths.parse("a..b")
+
+
+class Isolation(SweepTest):
+    def test_parallel_runs_do_not_hear_each_other(self):
+        """Two runs with different robots (2 and 3 channels) and seeds at the same time, as separate
+        process sets and batched in one sim_server: each recording holds only its own robot and is
+        identical, frame by frame, to the run done alone. A shared domain would mix their frames."""
+        doc = sweep_doc({"sim.robots[0].channels": [2, 3]}, [11], steps=400)
+        path = self.write_sweep(doc)
+        outs = {}
+        for label, args in (("alone", ["--jobs", "1", "--mode", "separate"]),
+                            ("separate", ["--jobs", "2", "--mode", "separate"]),
+                            ("batch", ["--jobs", "2", "--mode", "batch"])):
+            outs[label] = os.path.join(self.tmp, label)
+            self.run_sweep(path, outs[label], *args)
+        runs = spec.load(path).runs
+        for run in runs:
+            channels = run.params["sim.robots[0].channels"]
+            alone = recording_of(outs["alone"], run.run_id)
+            for label in ("separate", "batch"):
+                rec = recording_of(outs[label], run.run_id)
+                self.assertEqual(sorted(rec), ["internals:sox0", "motors:sc0", "sensors:sc0"], label)
+                self.assertEqual(rec["sensors:sc0"].shape, (400, 2 + channels), f"{label} {run.run_id}")
+                for source in rec:
+                    # Column 1 of the motors (sim_time) is the logger's latest sensor time when it read
+                    # the frame: timing, not the run; everything else must be identical.
+                    columns = [c for c in range(rec[source].shape[1]) if not (source.startswith("motors") and c == 1)]
+                    np.testing.assert_array_equal(rec[source][:, columns], alone[source][:, columns],
+                                                  f"{label} {run.run_id} {source}")
+                self.assertEqual(counters(outs[label], run.run_id), [(0, 0, 0)] * 3)
+        # separate runs at the same time had their own domains
+        domains = {domain_of(outs["separate"], r.run_id) for r in runs}
+        self.assertEqual(len(domains), 2)
+        self.assertTrue(all(140 <= d <= 232 for d in domains), domains)
+
+
+def recording_of(out, run_id):
+    """{kind:name: array of rows (step, sim_time, values...)} of a run's run.sqlite."""
+    con = sqlite3.connect(os.path.join(out, run_id, "run.sqlite"))
+    try:
+        sources = con.execute("select kind, name, table_name from sources").fetchall()
+        return {f"{k}:{n}": np.array(con.execute(f'select * from "{t}" order by step').fetchall(), dtype=float)
+                for k, n, t in sources}
+    finally:
+        con.close()
+
+
+def counters(out, run_id):
+    con = sqlite3.connect(os.path.join(out, run_id, "run.sqlite"))
+    try:
+        # (duplicates are fine: the sim_server resends a frame an agent was slow to answer)
+        return con.execute("select gaps, restarts, malformed from sources order by kind").fetchall()
+    finally:
+        con.close()
+
+
+def domain_of(out, run_id):
+    with open(os.path.join(out, run_id, "sim_server.log")) as f:
+        text = f.read()
+    return int(text.split(" domain ", 1)[1].split(",")[0])
+
+
+class Resume(SweepTest):
+    def test_kill_nine_in_the_middle_then_resume(self):
+        doc = sweep_doc({"agents[0].controller.params.epsC": [0.05, 0.1, 0.2]}, [1, 2], steps=1500)
+        path = self.write_sweep(doc)
+        out = os.path.join(self.tmp, "out")
+        sweep = self.start("sweep", self.sweep_argv(path, out, "--jobs", "2", "--mode", "separate"))
+        finished = self.wait_for_finished_runs(out, 2, sweep)
+        sweep.proc.send_signal(signal.SIGKILL)  # the sweep process only: its runs live on as orphans
+        sweep.proc.wait(10)
+        finished = {name: os.stat(os.path.join(out, name, "status.json")).st_mtime_ns for name in finished_runs(out)}
+        self.assertLess(len(finished), 6, "the sweep ended before it was killed: make the runs longer")
+        r = self.run_sweep(path, out, "--jobs", "2", "--mode", "separate")
+        rows = self.table(out)
+        self.assertEqual(len(rows), 6)
+        self.assertEqual({row["status"] for row in rows}, {"ok"}, r.stdout)
+        for name, mtime in finished.items():  # not run again
+            self.assertEqual(os.stat(os.path.join(out, name, "status.json")).st_mtime_ns, mtime, name)
+        self.assertIn(f"done {len(finished)}, failed 0, running 0, waiting {6 - len(finished)}",
+                      r.stderr.splitlines()[0])
+        # a third start has nothing left to do
+        r = self.run_sweep(path, out)
+        self.assertIn("done 6, failed 0, running 0, waiting 0", r.stderr.splitlines()[0])
+
+    def wait_for_finished_runs(self, out, count, sweep, timeout=120):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            done = finished_runs(out)
+            if len(done) >= count:
+                return done
+            if sweep.proc.poll() is not None:
+                raise AssertionError(f"the sweep ended early:\n{sweep.output()[-3000:]}")
+            time.sleep(0.02)
+        raise AssertionError(f"fewer than {count} runs finished within {timeout} s:\n{sweep.output()[-3000:]}")
+
+
+def finished_runs(out):
+    if not os.path.isdir(out):
+        return []
+    return [n for n in os.listdir(out) if os.path.exists(os.path.join(out, n, "status.json"))]
+
+
+class FailingRun(SweepTest):
+    def test_bad_value_fails_its_run_only(self):
+        """epsC = 99 is outside Sox's range [0, 5]: that run fails with the agent's message, the
+        others (batched with it at first) complete; started again it is reported, not rerun,
+        unless --rerun-failed."""
+        doc = sweep_doc({"agents[0].controller.params.epsC": [0.1, 99, 0.2]}, [1], steps=200)
+        path = self.write_sweep(doc)
+        out = os.path.join(self.tmp, "out")
+        r = self.run_sweep(path, out, "--jobs", "2", "--mode", "batch", expect=1)
+        rows = {row["agents[0].controller.params.epsC"]: row for row in self.table(out)}
+        self.assertEqual(len(rows), 3)
+        self.assertEqual(rows["0.1"]["status"], "ok")
+        self.assertEqual(rows["0.2"]["status"], "ok")
+        bad = rows["99"]
+        self.assertEqual(bad["status"], "failed")
+        self.assertIn("epsC", bad["error"])
+        self.assertIn("controller_agent", bad["error"])
+        self.assertEqual(bad["mean_abs_motor"], "")
+        self.assertIn(f"FAILED {bad['run_id']}", r.stdout)
+        failed_status = os.path.join(out, bad["run_id"], "status.json")
+        mtime = os.stat(failed_status).st_mtime_ns
+        r = self.run_sweep(path, out, expect=1)
+        self.assertIn(f"failed before, not rerun (--rerun-failed reruns it): {bad['run_id']}", r.stdout)
+        self.assertEqual(os.stat(failed_status).st_mtime_ns, mtime)
+        self.run_sweep(path, out, "--rerun-failed", expect=1)
+        self.assertNotEqual(os.stat(failed_status).st_mtime_ns, mtime)
+        self.assertEqual(os.path.getsize(os.path.join(out, "summary.png")) > 0, True)
+
+
+class Determinism(SweepTest):
+    def test_same_sweep_same_seeds_same_table(self):
+        doc = sweep_doc({"agents[0].controller.params.epsC": [0.1, 0.3]}, [1, 2], steps=300)
+        path = self.write_sweep(doc)
+        tables = []
+        for label, mode in (("first", "batch"), ("second", "separate")):
+            out = os.path.join(self.tmp, label)
+            self.run_sweep(path, out, "--jobs", "2", "--mode", mode)
+            tables.append(self.table(out))
+        first, second = tables
+        self.assertEqual(len(first), 4)
+        for a, b in zip(first, second):
+            self.assertEqual(a["run_id"], b["run_id"])
+            self.assertEqual(a["status"], "ok")
+            for column in METRIC_COLUMNS + ["model_error_from", "speed_from"]:
+                self.assertEqual(a[column], b[column], f"{a['run_id']} {column}")
+        # the metrics do depend on the seed and on epsC (else the comparison proves nothing)
+        self.assertEqual(len({row["mean_abs_motor"] for row in first}), 4)
+
+
+class Metrics(SweepTest):
+    def test_sine_on_short_circuit(self):
+        """x_{t+1} = y_t: a linear model fits exactly (the sine controller has no internal model),
+        mean |y| of a sine is 2/pi of its amplitude, and the sensor speed is |dy/dt|."""
+        doc = sweep_doc({"agents[0].controller.params.amplitude": [0.8]}, [1], steps=400)
+        doc["base"]["agents"][0]["controller"] = {"kind": "sine", "params": {"period": 50, "amplitude": 0.8}}
+        doc["base"]["agents"][0]["wiring"] = {"kind": "one_to_one", "noise": "none", "strength": 0, "tau": 0.1}
+        path = self.write_sweep(doc)
+        out = os.path.join(self.tmp, "out")
+        self.run_sweep(path, out)
+        (row,) = self.table(out)
+        self.assertEqual(row["model_error_from"], "linear fit")
+        self.assertLess(float(row["model_error"]), 1e-12)
+        self.assertAlmostEqual(float(row["mean_abs_motor"]), 0.8 * 2 / np.pi, delta=0.01)
+        self.assertAlmostEqual(float(row["mean_abs_sensor"]), float(row["mean_abs_motor"]), delta=0.01)
+        self.assertEqual(row["speed_from"], "sensor space")
+        # mean |y| of the last 10 steps first above 0.2 within the first quarter period
+        self.assertGreater(float(row["t_motor"]), 0)
+        self.assertLess(float(row["t_motor"]), 0.125)
+        status = results.read_status(os.path.join(out, row["run_id"]))
+        self.assertEqual(status["status"], "ok")
+
+
+if __name__ == "__main__":
+    unittest.main()
