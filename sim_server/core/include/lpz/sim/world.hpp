@@ -26,7 +26,7 @@ struct RobotInfo {
 struct WorldParams {
   double step_size = 0.01;   // physics step [s]
   int control_interval = 1;  // physics steps per control step
-  double erp = 0.3;          // error reduction of joints and contacts without own material softness
+  double erp = 0.3;          // error reduction of the joints (contacts take theirs from the materials)
   double cfm = 1e-4;         // constraint force mixing (global softness)
   double gravity = -9.81;    // along z [m/s^2]
   int solver_iterations = 10;  // Bullet's default
@@ -40,7 +40,7 @@ struct BodyState {
   std::array<double, 3> angular_velocity{};
 };
 
-struct WorldDescription;  // the parsed YAML: environment and robot specs (world_description.hpp)
+struct WorldDescription;  // the parsed YAML: environment and robot specs (environment.hpp)
 class WorldState;         // Bullet scene and built robots (internal)
 
 class World {
