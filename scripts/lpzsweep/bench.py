@@ -8,6 +8,7 @@ recorded (start-up, discovery, recording and metrics included: what a sweep pays
 """
 
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -46,7 +47,7 @@ def bench_sweep_file(folder, robot, steps, runs):
 
 def measure(build_dir, mode, runs, steps, robot, folder):
     sweep = spec.load(bench_sweep_file(folder, robot, steps, runs))
-    out = os.path.join(folder, f"{mode}{runs}")
+    out = tempfile.mkdtemp(prefix=f"{mode}{runs}_", dir=folder)  # fresh: a finished sweep would only resume
     sched = scheduler.Scheduler(sweep, out, build_dir, jobs=runs, mode=mode, stream=open(os.devnull, "w"))
     sched.batch_size = runs
     start = time.time()
@@ -55,7 +56,18 @@ def measure(build_dir, mode, runs, steps, robot, folder):
     failed = [r for r in records.values() if r["status"] != "ok"]
     if failed:
         raise RuntimeError(f"{mode} x{runs}: {failed[0]['error']}")
-    return runs * steps * 0.01 / wall, wall
+    return runs * steps * 0.01 / wall, wall, loop_rate(out, sched.runs, mode, steps)
+
+
+def loop_rate(out, runs, mode, steps):
+    """Simulated s per wall s of the stepping loops alone (sim_server's "done: n steps in t s"):
+    the sum over separate runs, which step at the same time; a batch's loop steps all its worlds."""
+    rates = []
+    for run in runs:
+        with open(os.path.join(out, run.run_id, "sim_server.log")) as f:
+            m = re.search(r"done: (\d+) steps in ([\d.]+) s", f.read())
+        rates.append(int(m.group(1)) * 0.01 / float(m.group(2)))
+    return sum(rates) if mode == "separate" else rates[0] * len(runs)
 
 
 def add_parser(sub, default_build):
@@ -63,7 +75,7 @@ def add_parser(sub, default_build):
     p.add_argument("--runs", type=int, nargs="+", default=[1, 2, 4, 8], help="parallel runs to measure")
     p.add_argument("--steps", type=int, default=2000, help="control steps per run (0.01 s each)")
     p.add_argument("--robot", choices=sorted(ROBOTS), default="TwoWheeled")
-    p.add_argument("--repeat", type=int, default=1, help="measure each case this often, keep the best")
+    p.add_argument("--repeat", type=int, default=3, help="measure each case this often, keep the best")
     p.add_argument("--build", default=default_build)
     p.set_defaults(func=main)
 
@@ -72,16 +84,19 @@ def main(args):
     folder = tempfile.mkdtemp(prefix="lpzsweep_bench_")
     print(f"{args.robot} driven by sox, {args.steps} steps of 0.01 s per run; {os.cpu_count()} cores; "
           f"load average {os.getloadavg()[0]:.1f} at the start")
-    print("simulated seconds per wall second, all runs together (wall time in brackets)")
-    print(f"{'parallel runs':>14} {'separate':>18} {'batch':>18}")
+    print(f"simulated seconds per wall second, all runs together, best of {args.repeat} (wall time in brackets)")
+    print("each way: whole sweep (its wall time) and the stepping loops alone")
+    print(f"{'runs':>8} {'separate: sweep (wall)  loop':>26} {'batch: sweep (wall)  loop':>26}")
     try:
         for runs in args.runs:
-            cells = []
-            for mode in ("separate", "batch"):
-                best = max((measure(args.build, mode, runs, args.steps, args.robot, folder)
-                            for _ in range(args.repeat)), key=lambda m: m[0])
-                cells.append(f"{best[0]:9.1f} ({best[1]:5.1f} s)")
-            print(f"{runs:>14} {cells[0]:>18} {cells[1]:>18}", flush=True)
+            best = {}
+            for _ in range(args.repeat):  # the modes alternate, so that a change in load hits both alike
+                for mode in ("separate", "batch"):
+                    m = measure(args.build, mode, runs, args.steps, args.robot, folder)
+                    best[mode] = max(best.get(mode, m), m, key=lambda v: v[0])
+            cells = [f"{best[mode][0]:7.1f} ({best[mode][1]:4.1f} s) {best[mode][2]:7.1f}"
+                     for mode in ("separate", "batch")]
+            print(f"{runs:>8} {cells[0]:>26} {cells[1]:>26}", flush=True)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     print(f"load average {os.getloadavg()[0]:.1f} at the end", file=sys.stdout)
