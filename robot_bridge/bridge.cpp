@@ -59,6 +59,15 @@ const std::vector<std::string> kKeys = {"id",           "robot_id",        "kind
                                         "motor_timeout", "connect_timeout", "handshake_timeout",
                                         "read_timeout", "retries",         "report_interval"};
 
+NodeStatus initial_status(const BridgeConfig& c) {
+  NodeStatus s;
+  s.node_id = c.id;
+  s.role = NodeRole::bridge;
+  s.state = NodeState::starting;
+  s.robot_id = c.robot_id;
+  return s;
+}
+
 }  // namespace
 
 BridgeConfig BridgeConfig::from_yaml(const config::Node& s) {
@@ -92,8 +101,12 @@ void BridgeConfig::check() const {
 
 ecb::LinkOptions BridgeConfig::link_options() const {
   ecb::LinkOptions o;
-  // A reply takes ~5 ms at 38400 baud; waiting longer than a cycle only delays the retry.
-  o.read_timeout = read_timeout > 0 ? to_ms(read_timeout) : std::clamp(to_ms(cycle), 10ms, 80ms);
+  // A reply takes ~5 ms at 38400 baud, more on a loaded host; one that is late by a cycle is still
+  // better than a retry. Unpaced, there is no cycle to keep: the link's own default.
+  if (read_timeout > 0)
+    o.read_timeout = to_ms(read_timeout);
+  else if (cycle > 0)
+    o.read_timeout = std::clamp(to_ms(2 * cycle), 20ms, 80ms);
   o.retries = retries;
   o.handshake_timeout = to_ms(handshake_timeout);
   return o;
@@ -133,8 +146,7 @@ RobotBridge::RobotBridge(dds::Participant& participant, BridgeConfig config, std
       motors_(participant.create_reader<MotorFrame>(topic::motors(config_.robot_id), qos::frame_reader(), signal_)),
       attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
-      status_(participant, NodeStatus{config_.id, NodeRole::bridge, NodeState::starting, "", "", 0, "",
-                                      config_.robot_id, 0, 0, ""}) {
+      status_(participant, initial_status(config_)) {
   frame_.robot_id = config_.robot_id;
 }
 
@@ -278,9 +290,16 @@ void RobotBridge::release_dead_driver(Clock::time_point now) {
 
 void RobotBridge::publish_description() {
   const ecb::Dimension& d = link_.dimension();
-  description_ = RobotDescription{config_.robot_id, config_.kind,      config_.id,   "real",
-                                  d.sensor_names,   d.motor_names,     config_.cycle, 1,
-                                  false};
+  description_ = RobotDescription{};
+  description_.robot_id = config_.robot_id;
+  description_.kind = config_.kind;
+  description_.sim_id = config_.id;
+  description_.world = "real";
+  description_.sensor_names = d.sensor_names;
+  description_.motor_names = d.motor_names;
+  description_.step_size = config_.cycle;
+  description_.control_interval = 1;
+  description_.lockstep = false;  // real time: the bridge never waits for an answer
   descriptions_.write(description_);
   described_generation_ = link_.dimensionGeneration();
   const std::string text = "robot " + config_.robot_id + " (" + config_.kind + ") on " + config_.device + ": " +
@@ -378,6 +397,7 @@ void RobotBridge::note_link_state(bool up) {
   else
     spdlog::warn("{}", text);
   publish_event(up ? "link_up" : "link_down", text);
+  status_.set_detail(text);  // publishes now, with the last step before the loss
 }
 
 void RobotBridge::report_link(Clock::time_point now, bool force) {

@@ -31,7 +31,7 @@ struct BridgeConfig {
   double motor_timeout = 0.5;          // [s] driver silent this long: zero motors and MOTOR_STOP
   double connect_timeout = 5.0;        // [s] the board must answer RESET within this at start
   double handshake_timeout = 3.0;      // [s] per RESET -> DIMENSION attempt (also after a reconnect)
-  double read_timeout = 0;             // [s] SENSORS after MOTORS; 0 = the cycle, within 10..80 ms
+  double read_timeout = 0;             // [s] SENSORS after MOTORS; 0 = two cycles within 20..80 ms (unpaced 80)
   int retries = 2;                     // MOTORS resent after a read timeout
   double report_interval = 1.0;        // [s] link counters as an event and in the node status
   uint64_t steps = 0;                  // sensor frames to publish; 0 = until stopped
