@@ -18,6 +18,7 @@ sim:
   realtime_factor: 0     # 1 = wall clock, k = k times faster, 0 = as fast as possible
   motor_timeout: 2.0     # [s] lockstep: wait this long for motors, then warn and step on
   start_timeout: 30      # [s] lockstep: wait this long for the agents to attach
+  pose_interval: 0       # a ShortCircuit has no body: no poses
   robots:
     - id: sc0
       kind: ShortCircuit

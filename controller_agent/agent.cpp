@@ -151,7 +151,8 @@ void Agent::run(const std::atomic<bool>& stop) {
 
   sensors_ = participant_.create_reader<SensorFrame>(topic::sensors(robot_.robot_id), qos::frame_reader(), signal_);
   motors_ = participant_.create_writer<MotorFrame>(topic::motors(robot_.robot_id), qos::frames());
-  internals_ = participant_.create_writer<InternalsFrame>(topic::internals(config_.id), qos::frames());
+  internals_ = participant_.create_writer<InternalsFrame>(topic::internals(config_.id),
+                                                         qos::frames(static_cast<std::size_t>(core_->internal_count())));
   last_answer_.robot_id = robot_.robot_id;
   last_answer_.agent_id = config_.id;
   internals_frame_.agent_id = config_.id;

@@ -18,6 +18,8 @@ struct LoggerService::Stream {
   dds::Reader<SensorFrame> sensors;
   dds::Reader<MotorFrame> motors;
   dds::Reader<InternalsFrame> internals;
+  dds::Reader<RobotPose> pose;
+  std::vector<RobotPose> pose_buf;
   std::vector<SensorFrame> sensor_buf;
   std::vector<MotorFrame> motor_buf;
   std::vector<InternalsFrame> internals_buf;
@@ -36,13 +38,16 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
       events_(participant.create_reader<Event>(topic::kEvents, qos::events(), signal_)),
       changes_(participant.create_reader<ParameterChange>(topic::kParameterChanges, qos::events(), signal_)),
       parameters_(participant.create_reader<ParameterState>(topic::kParameters, qos::description(), signal_)),
+      drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description(), signal_)),
       status_(participant, NodeStatus{config_.id, NodeRole::logger, NodeState::running, "", "", 0, "", "", 0, 0, ""}) {}
 
 LoggerService::~LoggerService() = default;
 
 void LoggerService::discover() {
+  for (const auto& d : drive_.take()) driver_[d.robot_id] = d.agent_id;
   for (const auto& d : robots_.take()) {
     robot_sim_[d.robot_id] = d.sim_id;
+    pose_interval_[d.robot_id] = d.pose_interval;
     sims_[d.sim_id] = true;
     bool known = false;
     for (const auto& s : streams_) known = known || (s->kind == "sensors" && s->name == d.robot_id);
@@ -57,6 +62,13 @@ void LoggerService::discover() {
     motors->name = motors->robot = d.robot_id;
     motors->source = store_.add_source(run_, "motors", d.robot_id, d.motor_names, {1, d.robot_id});
     motors->motors = participant_.create_reader<MotorFrame>(topic::motors(d.robot_id), qos::frame_reader(), signal_);
+    // Poses come only from robots with a body: the source is added with the first pose.
+    auto pose = std::make_unique<Stream>();
+    pose->kind = "pose";
+    pose->name = pose->robot = d.robot_id;
+    pose->source = -1;
+    pose->pose = participant_.create_reader<RobotPose>(topic::pose(d.robot_id), qos::frame_reader(), signal_);
+    streams_.push_back(std::move(pose));
     spdlog::info("recording robot {} ({}, {} sensors, {} motors) of {}", d.robot_id, d.kind, d.sensor_names.size(),
                  d.motor_names.size(), d.sim_id);
     streams_.push_back(std::move(sensors));
@@ -90,6 +102,28 @@ void LoggerService::note_sim(const NodeStatus& s) {
   }
 }
 
+// A robot is ready when every reader of its streams has matched its writer:
+// sensors, motors, the pose if it has one, and the internals of its driver.
+void LoggerService::announce_readiness() {
+  std::vector<std::string> ready;
+  for (const auto& [robot, sim] : robot_sim_) {
+    bool ok = true, have_internals = false;
+    const auto driver = driver_.find(robot);
+    const bool driven = driver != driver_.end() && !driver->second.empty();
+    for (const auto& s : streams_) {
+      if (s->kind == "sensors" && s->name == robot) ok = ok && s->sensors.matched_writers() > 0;
+      if (s->kind == "motors" && s->name == robot && driven) ok = ok && s->motors.matched_writers() > 0;
+      if (s->kind == "pose" && s->name == robot && pose_interval_[robot] > 0) ok = ok && s->pose.matched_writers() > 0;
+      if (s->kind == "internals" && driven && s->name == driver->second) {
+        have_internals = true;
+        ok = ok && s->internals.matched_writers() > 0;
+      }
+    }
+    if (ok && (!driven || have_internals)) ready.push_back(robot);
+  }
+  status_.set_ready_for(ready);
+}
+
 bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
 
 std::size_t LoggerService::record() {
@@ -110,6 +144,13 @@ std::size_t LoggerService::record() {
         if (other->kind == "sensors" && other->name == s->name) latest_time = other->last_time;
       for (const auto& f : s->motor_buf) store_.append(s->source, f.step, latest_time, f.values);
       n += s->motor_buf.size();
+    } else if (s->pose) {
+      s->pose_buf.clear();
+      s->pose.take(s->pose_buf);
+      if (!s->pose_buf.empty() && s->source < 0)
+        s->source = store_.add_source(run_, "pose", s->name, RobotPose::channel_names(), {0, s->robot});
+      for (const auto& f : s->pose_buf) store_.append(s->source, f.step, f.sim_time, f.values());
+      n += s->pose_buf.size();
     } else if (s->internals) {
       s->internals_buf.clear();
       s->internals.take(s->internals_buf);
@@ -140,6 +181,7 @@ LoggerSummary LoggerService::run(const std::atomic<bool>& stop) {
     discover();
     const std::size_t n = record();
     total += n;
+    announce_readiness();
     const auto now = Clock::now();
     if (n > 0) last_data = now;
     if (now - last_flush > 250ms) {
@@ -176,7 +218,9 @@ LoggerSummary LoggerService::summarize() {
     if (r.run != run_) continue;
     uint64_t expected = r.stats.expected();
     // Frames after the last one received are missing too, if the sim says it went further.
-    auto sim = robot_sim_.find(r.kind == "internals" ? std::string() : r.name);
+    // (Only for per-step streams: internals and poses may come every k-th step.)
+    const bool every_step = r.kind == "sensors" || r.kind == "motors";
+    auto sim = robot_sim_.find(every_step ? r.name : std::string());
     if (sim != robot_sim_.end()) {
       auto stopped = stopped_sims_.find(sim->second);
       if (stopped != stopped_sims_.end() && r.stats.received > 0 && stopped->second > r.stats.last_step + 1)

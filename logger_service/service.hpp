@@ -43,6 +43,7 @@ class LoggerService {
   void discover();
   std::size_t record();
   void note_sim(const NodeStatus& s);
+  void announce_readiness();
   bool sims_stopped() const;
   LoggerSummary summarize();
 
@@ -57,9 +58,12 @@ class LoggerService {
   dds::Reader<Event> events_;
   dds::Reader<ParameterChange> changes_;
   dds::Reader<ParameterState> parameters_;
+  dds::Reader<DriveStatus> drive_;
   StatusPublisher status_;
   std::vector<std::unique_ptr<Stream>> streams_;
   std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
+  std::map<std::string, std::string> driver_;     // robot id -> agent driving it
+  std::map<std::string, uint32_t> pose_interval_;  // robot id -> its pose interval (0: none)
   std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it stopped
   std::map<std::string, bool> sims_;              // sim id -> seen
 };

@@ -29,6 +29,9 @@ ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   c.start_timeout = sim.get<double>("start_timeout", c.start_timeout);
   if (c.start_timeout <= 0) sim["start_timeout"].fail("must be > 0 seconds");
   c.await_agents = sim.get<bool>("await_agents", c.await_agents);
+  const int pose_interval = sim.get<int>("pose_interval", 1);
+  if (pose_interval < 0) sim["pose_interval"].fail("must be >= 0 (0 = no poses)");
+  c.pose_interval = static_cast<uint32_t>(pose_interval);
   return c;
 }
 
@@ -38,6 +41,7 @@ struct SimServer::Robot {
   std::size_t index = 0;
   RobotDescription description;
   dds::Writer<SensorFrame> sensors;
+  dds::Writer<RobotPose> pose;
   dds::Reader<MotorFrame> motors;
   std::string driver;            // agent id, empty when free
   uint64_t driven_since = 0;
@@ -45,6 +49,7 @@ struct SimServer::Robot {
   bool answered = false;         // lockstep: motors for the current step arrived
   std::vector<MotorFrame> inbox;  // reused buffer for take()
   SensorFrame frame;             // reused sensor frame
+  RobotPose pose_frame;
   uint64_t foreign_frames = 0;   // motor frames from an agent that does not drive it
 };
 
@@ -74,8 +79,10 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       r->description = RobotDescription{info.id, info.kind, config_.id, world->name(), info.sensor_names,
                                         info.motor_names, world->params().step_size,
                                         static_cast<uint32_t>(world->params().control_interval),
-                                        config_.lockstep};
+                                        config_.lockstep, config_.pose_interval};
       r->sensors = participant.create_writer<SensorFrame>(topic::sensors(info.id), qos::frames());
+      if (config_.pose_interval > 0) r->pose = participant.create_writer<RobotPose>(topic::pose(info.id), qos::frames());
+      r->pose_frame.robot_id = info.id;
       r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::frame_reader(), signal_);
       r->x.assign(info.sensor_names.size(), 0.0);
       r->y.assign(info.motor_names.size(), 0.0);
@@ -197,14 +204,32 @@ void SimServer::handle_commands() {
   }
 }
 
-// Lockstep starts when every robot is driven by a running agent and every
-// sensor topic is read by its agent and the expected loggers.
+// Lockstep starts when every robot is driven by a running agent, every
+// sensor topic is read by its agent and the expected loggers, and those
+// loggers say their readers of the robot's streams have matched (discovery is
+// asymmetric: our writer seeing a reader does not mean the reader sees us).
 bool SimServer::start_condition_met(std::string& missing) {
-  nodes_.take(known_nodes_);
+  for (auto& n : nodes_.take()) {
+    bool replaced = false;
+    for (auto& known : known_nodes_)
+      if (known.node_id == n.node_id) {
+        known = n;
+        replaced = true;
+      }
+    if (!replaced) known_nodes_.push_back(n);
+  }
   auto running = [&](const std::string& id) {
-    for (auto it = known_nodes_.rbegin(); it != known_nodes_.rend(); ++it)
-      if (it->node_id == id) return it->state == NodeState::running;
+    for (const auto& n : known_nodes_)
+      if (n.node_id == id) return n.state == NodeState::running;
     return false;
+  };
+  auto loggers_ready_for = [&](const std::string& robot) {
+    int ready = 0;
+    for (const auto& n : known_nodes_)
+      if (n.role == NodeRole::logger && n.state == NodeState::running &&
+          std::find(n.ready_for.begin(), n.ready_for.end(), robot) != n.ready_for.end())
+        ++ready;
+    return ready;
   };
   for (const auto& r : robots_) {
     if (config_.await_agents && r->driver.empty()) {
@@ -220,6 +245,11 @@ bool SimServer::start_condition_met(std::string& missing) {
       missing = "robot " + r->description.robot_id + ": " + std::to_string(r->sensors.matched_readers()) + " of " +
                 std::to_string(readers) + " readers (agent + " + std::to_string(config_.loggers) +
                 " logger) of its sensors matched";
+      return false;
+    }
+    if (loggers_ready_for(r->description.robot_id) < config_.loggers) {
+      missing = "robot " + r->description.robot_id + ": waiting for " + std::to_string(config_.loggers) +
+                " logger(s) to see all its streams";
       return false;
     }
   }
@@ -254,6 +284,16 @@ void SimServer::publish_sensors() {
     r->frame.values = r->x;
     r->sensors.write(r->frame);
     r->answered = false;
+    if (config_.pose_interval > 0 && step_ % config_.pose_interval == 0) {
+      const sim::BodyState b = r->world->robot_state(r->index);
+      r->pose_frame.step = step_;
+      r->pose_frame.sim_time = r->frame.sim_time;
+      r->pose_frame.position = b.position;
+      r->pose_frame.orientation = b.orientation;
+      r->pose_frame.linear_velocity = b.linear_velocity;
+      r->pose_frame.angular_velocity = b.angular_velocity;
+      r->pose.write(r->pose_frame);
+    }
   }
 }
 

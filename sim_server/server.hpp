@@ -25,6 +25,7 @@ struct ServerConfig {
   double start_timeout = 30;     // [s] lockstep: wait this long for the agents and loggers
   bool await_agents = true;      // lockstep: start only when every robot is driven
   int loggers = 0;               // loggers to wait for before step 0
+  uint32_t pose_interval = 1;    // publish each robot's body pose every k-th step; 0: never
   uint64_t steps = 0;            // 0: until a quit command
 
   // Reads the server's keys of the `sim` section (the worlds are the core's).

@@ -35,6 +35,12 @@ void StatusPublisher::set_robot(const std::string& robot_id) {
   publish();
 }
 
+void StatusPublisher::set_ready_for(const std::vector<std::string>& robot_ids) {
+  if (robot_ids == status_.ready_for) return;
+  status_.ready_for = robot_ids;
+  publish();
+}
+
 void StatusPublisher::progress(uint64_t step) {
   status_.step = step;
   if (std::chrono::steady_clock::now() - last_publish_ >= kPeriod) publish();

@@ -1,5 +1,6 @@
 #include "lpz/topics.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <stdexcept>
 
@@ -15,6 +16,22 @@ void validate_id(std::string_view id, std::string_view what) {
   for (const char c : id)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
       throw std::invalid_argument(name + ": id '" + std::string(id) + "' may hold only letters, digits, '_' and '-'");
+}
+
+const std::vector<std::string>& RobotPose::channel_names() {
+  static const std::vector<std::string> names{"px", "py", "pz", "qx", "qy", "qz", "qw",
+                                              "vx", "vy", "vz", "wx", "wy", "wz"};
+  return names;
+}
+
+std::vector<double> RobotPose::values() const {
+  std::vector<double> v;
+  v.reserve(13);
+  v.insert(v.end(), position.begin(), position.end());
+  v.insert(v.end(), orientation.begin(), orientation.end());
+  v.insert(v.end(), linear_velocity.begin(), linear_velocity.end());
+  v.insert(v.end(), angular_velocity.begin(), angular_velocity.end());
+  return v;
 }
 
 const char* to_string(NodeRole role) {
@@ -41,6 +58,7 @@ const char* to_string(NodeState state) {
 namespace topic {
 std::string sensors(std::string_view robot_id) { return "lpz/robot/" + std::string(robot_id) + "/sensors"; }
 std::string motors(std::string_view robot_id) { return "lpz/robot/" + std::string(robot_id) + "/motors"; }
+std::string pose(std::string_view robot_id) { return "lpz/robot/" + std::string(robot_id) + "/pose"; }
 std::string internals(std::string_view agent_id) { return "lpz/agent/" + std::string(agent_id) + "/internals"; }
 }  // namespace topic
 
@@ -50,7 +68,14 @@ dds::Qos description() { return dds::Qos{}.reliable().transient_local().keep_las
 // moment after the writer saw it (discovery is asymmetric) still gets the
 // frames it missed. Readers keep everything until taken, so a logger that
 // stalls for a moment (a commit, a new table) loses nothing.
-dds::Qos frames() { return dds::Qos{}.reliable().transient_local().keep_last(256); }
+// The history also bounds how long a reader may stall before a lost packet
+// can no longer be repaired: about 8 MiB per writer, 256..4096 frames
+// (small frames: 0.4 s at 10 kHz).
+dds::Qos frames(std::size_t values_per_frame) {
+  const std::size_t bytes = values_per_frame * sizeof(double) + 64;
+  const auto depth = static_cast<int32_t>(std::clamp<std::size_t>((8u << 20) / bytes, 256, 4096));
+  return dds::Qos{}.reliable().transient_local().keep_last(depth);
+}
 dds::Qos frame_reader() { return dds::Qos{}.reliable().transient_local().keep_all(); }
 // Liveliness tells within half a second that a process died (SIGKILL included).
 dds::Qos status() { return dds::Qos{}.reliable().transient_local().keep_last(1).lease(std::chrono::milliseconds(500)); }

@@ -3,6 +3,7 @@
 // each adapter converts them to its vendor's generated types once per type.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -30,6 +31,7 @@ struct RobotDescription {
   double step_size = 0.01;
   uint32_t control_interval = 1;
   bool lockstep = true;
+  uint32_t pose_interval = 0;
 };
 
 struct SensorFrame {
@@ -37,6 +39,19 @@ struct SensorFrame {
   uint64_t step = 0;
   double sim_time = 0;
   std::vector<double> values;
+};
+
+struct RobotPose {
+  std::string robot_id;
+  uint64_t step = 0;
+  double sim_time = 0;
+  std::array<double, 3> position{};
+  std::array<double, 4> orientation{0, 0, 0, 1};
+  std::array<double, 3> linear_velocity{};
+  std::array<double, 3> angular_velocity{};
+  // Channel names as recorded by the logger, in this order.
+  static const std::vector<std::string>& channel_names();
+  std::vector<double> values() const;
 };
 
 struct MotorFrame {
@@ -131,6 +146,7 @@ struct NodeStatus {
   uint64_t step = 0;
   double rate_hz = 0;
   std::string detail;
+  std::vector<std::string> ready_for;
 };
 
 struct AttachRequest {
@@ -180,13 +196,14 @@ inline constexpr const char* kSimCommands = "lpz/sim_commands";
 inline constexpr const char* kEvents = "lpz/events";
 std::string sensors(std::string_view robot_id);    // "lpz/robot/<id>/sensors"
 std::string motors(std::string_view robot_id);     // "lpz/robot/<id>/motors"
+std::string pose(std::string_view robot_id);       // "lpz/robot/<id>/pose"
 std::string internals(std::string_view agent_id);  // "lpz/agent/<id>/internals"
 }  // namespace topic
 
 // The QoS each topic uses, in one place so every process agrees.
 namespace qos {
 dds::Qos description();  // reliable, transient local, keep last 1 per instance
-dds::Qos frames();        // writers: reliable, transient local, keep last 256
+dds::Qos frames(std::size_t values_per_frame = 16);  // writers: reliable, transient local, keep last 256..4096
 dds::Qos frame_reader();  // readers: reliable, transient local, keep all
 dds::Qos status();       // reliable, transient local, keep last 1, liveliness
 dds::Qos commands();     // reliable, volatile, keep all

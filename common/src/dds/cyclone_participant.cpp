@@ -1,6 +1,7 @@
 // The Cyclone DDS 0.10 adapter (C API): the only file that includes Cyclone headers.
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -25,9 +26,10 @@ std::string cyclone_error(const std::string& what, dds_return_t rc) {
 // Scratch arrays for sequences of strings / structs, reused from write to write.
 class WireArena {
  public:
-  void reset() { next_strings_ = next_params_ = 0; }
+  void reset() { next_strings_ = next_params_ = next_ids_ = 0; }
   char** strings(std::size_t n) { return take(string_arrays_, next_strings_, n); }
   lpzdds_Parameter* parameters(std::size_t n) { return take(param_arrays_, next_params_, n); }
+  lpzdds_Id* ids(std::size_t n) { return &take(id_arrays_, next_ids_, n)->id; }
 
  private:
   template <class T>
@@ -37,9 +39,15 @@ class WireArena {
     v.resize(n);
     return v.data();
   }
+  // A vector cannot hold C arrays: a struct of one has the same layout.
+  struct IdBuf {
+    lpzdds_Id id;
+  };
+  static_assert(sizeof(IdBuf) == sizeof(lpzdds_Id), "IdBuf must be laid out as lpzdds_Id");
   std::vector<std::vector<char*>> string_arrays_;
   std::vector<std::vector<lpzdds_Parameter>> param_arrays_;
-  std::size_t next_strings_ = 0, next_params_ = 0;
+  std::vector<std::vector<IdBuf>> id_arrays_;
+  std::size_t next_strings_ = 0, next_params_ = 0, next_ids_ = 0;
 };
 
 template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
@@ -52,6 +60,8 @@ void put(const std::string& p, char (&w)[kMaxIdLength + 1], WireArena&) {
     throw std::invalid_argument("id '" + p + "' is longer than " + std::to_string(kMaxIdLength) + " characters");
   std::memcpy(w, p.c_str(), p.size() + 1);
 }
+template <std::size_t N>
+void put(const std::array<double, N>& p, double (&w)[N], WireArena&) { std::copy(p.begin(), p.end(), w); }
 void put(const std::vector<double>& p, dds_sequence_double& w, WireArena&) {
   w._buffer = const_cast<double*>(p.data());
   w._length = w._maximum = static_cast<uint32_t>(p.size());
@@ -60,6 +70,14 @@ void put(const std::vector<double>& p, dds_sequence_double& w, WireArena&) {
 void put(const std::vector<std::string>& p, dds_sequence_string& w, WireArena& arena) {
   char** array = arena.strings(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) array[i] = const_cast<char*>(p[i].c_str());
+  w._buffer = array;
+  w._length = w._maximum = static_cast<uint32_t>(p.size());
+  w._release = false;
+}
+
+void put(const std::vector<std::string>& p, dds_sequence_lpzdds_Id& w, WireArena& arena) {
+  lpzdds_Id* array = arena.ids(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) put(p[i], array[i], arena);
   w._buffer = array;
   w._length = w._maximum = static_cast<uint32_t>(p.size());
   w._release = false;
@@ -83,10 +101,17 @@ template <class W, class P, std::enable_if_t<std::is_enum_v<P> && std::is_enum_v
 void get(const W& w, P& p) { p = static_cast<P>(w); }
 void get(char* const& w, std::string& p) { p.assign(w ? w : ""); }
 void get(const char (&w)[kMaxIdLength + 1], std::string& p) { p.assign(w, strnlen(w, kMaxIdLength)); }
+template <std::size_t N>
+void get(const double (&w)[N], std::array<double, N>& p) { std::copy(w, w + N, p.begin()); }
 void get(const dds_sequence_double& w, std::vector<double>& p) { p.assign(w._buffer, w._buffer + w._length); }
 void get(const dds_sequence_string& w, std::vector<std::string>& p) {
   p.resize(w._length);
   for (uint32_t i = 0; i < w._length; ++i) get(w._buffer[i], p[i]);
+}
+void get(const dds_sequence_lpzdds_Id& w, std::vector<std::string>& p) {
+  p.resize(w._length);
+  // (const: else the char* overload is as good a match as the array one)
+  for (uint32_t i = 0; i < w._length; ++i) get(static_cast<const lpzdds_Id&>(w._buffer[i]), p[i]);
 }
 #define LPZ_GET_FIELD(f) get(w.f, p.f);
 void get(const lpzdds_Parameter& w, Parameter& p) { LPZ_FIELDS_Parameter(LPZ_GET_FIELD) }

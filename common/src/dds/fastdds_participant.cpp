@@ -52,8 +52,21 @@ void put(const std::string& p, Id& w) {
 void get(const Id& w, std::string& p) { p = w.to_string(); }
 void put(const std::vector<double>& p, std::vector<double>& w) { w = p; }
 void get(const std::vector<double>& w, std::vector<double>& p) { p = w; }
+template <std::size_t N>
+void put(const std::array<double, N>& p, std::array<double, N>& w) { w = p; }
+template <std::size_t N>
+void get(const std::array<double, N>& w, std::array<double, N>& p) { p = w; }
 void put(const std::vector<std::string>& p, std::vector<std::string>& w) { w = p; }
 void get(const std::vector<std::string>& w, std::vector<std::string>& p) { p = w; }
+
+void put(const std::vector<std::string>& p, std::vector<Id>& w) {
+  w.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) put(p[i], w[i]);
+}
+void get(const std::vector<Id>& w, std::vector<std::string>& p) {
+  p.resize(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) get(w[i], p[i]);
+}
 
 #define LPZ_PUT_FIELD(f) put(p.f, w.f());
 #define LPZ_GET_FIELD(f) get(w.f(), p.f);

@@ -8,6 +8,7 @@
   X(RobotDescription, robot_description)         \
   X(SensorFrame, sensor_frame)                   \
   X(MotorFrame, motor_frame)                     \
+  X(RobotPose, robot_pose)                       \
   X(InternalsDescription, internals_description) \
   X(InternalsFrame, internals_frame)             \
   X(ParameterState, parameter_state)             \
@@ -21,8 +22,10 @@
   X(Event, event)
 
 #define LPZ_FIELDS_RobotDescription(F) \
-  F(robot_id) F(kind) F(sim_id) F(world) F(sensor_names) F(motor_names) F(step_size) F(control_interval) F(lockstep)
+  F(robot_id) F(kind) F(sim_id) F(world) F(sensor_names) F(motor_names) F(step_size) F(control_interval) F(lockstep) F(pose_interval)
 #define LPZ_FIELDS_SensorFrame(F) F(robot_id) F(step) F(sim_time) F(values)
+#define LPZ_FIELDS_RobotPose(F) \
+  F(robot_id) F(step) F(sim_time) F(position) F(orientation) F(linear_velocity) F(angular_velocity)
 #define LPZ_FIELDS_MotorFrame(F) F(robot_id) F(agent_id) F(step) F(values)
 #define LPZ_FIELDS_InternalsDescription(F) F(agent_id) F(robot_id) F(controller) F(names) F(interval)
 #define LPZ_FIELDS_InternalsFrame(F) F(agent_id) F(step) F(sim_time) F(values)
@@ -36,7 +39,8 @@
   F(owner_id) F(step) F(sim_time) F(name) F(old_value) F(new_value) F(changed_by)
 #define LPZ_FIELDS_SimCommand(F) F(sim_id) F(sender_id) F(seq) F(kind) F(value)
 #define LPZ_FIELDS_NodeStatus(F) \
-  F(node_id) F(role) F(state) F(vendor) F(host) F(pid) F(version) F(robot_id) F(step) F(rate_hz) F(detail)
+  F(node_id) F(role) F(state) F(vendor) F(host) F(pid) F(version) F(robot_id) F(step) F(rate_hz) F(detail) \
+      F(ready_for)
 #define LPZ_FIELDS_AttachRequest(F) F(agent_id) F(robot_id) F(robot_kind) F(take_over) F(detach)
 #define LPZ_FIELDS_DriveStatus(F) F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message)
 #define LPZ_FIELDS_Event(F) F(source_id) F(step) F(sim_time) F(kind) F(text)

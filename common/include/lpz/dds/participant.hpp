@@ -29,6 +29,7 @@ enum class TypeId {
   robot_description,
   sensor_frame,
   motor_frame,
+  robot_pose,
   internals_description,
   internals_frame,
   parameter_state,
@@ -48,6 +49,7 @@ template <class T> struct TypeIdOf;
 LPZ_DDS_TYPE_ID(RobotDescription, robot_description);
 LPZ_DDS_TYPE_ID(SensorFrame, sensor_frame);
 LPZ_DDS_TYPE_ID(MotorFrame, motor_frame);
+LPZ_DDS_TYPE_ID(RobotPose, robot_pose);
 LPZ_DDS_TYPE_ID(InternalsDescription, internals_description);
 LPZ_DDS_TYPE_ID(InternalsFrame, internals_frame);
 LPZ_DDS_TYPE_ID(ParameterState, parameter_state);
