@@ -53,16 +53,35 @@ def measure(build_dir, mode, runs, steps, robot, folder):
     start = time.time()
     records = sched.run()
     wall = time.time() - start
-    failed = [r for r in records.values() if r["status"] != "ok"]
-    if failed:
-        raise RuntimeError(f"{mode} x{runs}: {failed[0]['error']}")
-    return runs * steps * 0.01 / wall, wall, loop_rate(out, sched.runs, mode, steps)
+    ok = [r for r in sched.runs if records[r.run_id]["status"] == "ok"]
+    retries = sum(sched.attempts.values()) - len(sched.attempts)  # runs again after lost frames
+    failed = len(sched.runs) - len(ok)
+    return Measurement(len(ok) * steps * 0.01 / wall, wall, loop_rate(out, ok, mode, steps), retries, failed)
+
+
+class Measurement:
+    def __init__(self, rate, wall, loop, retries, failed):
+        self.rate, self.wall, self.loop, self.retries, self.failed = rate, wall, loop, retries, failed
+
+    def cell(self):
+        return (f"{self.rate:7.1f} ({self.wall:4.1f} s) {self.loop:6.1f} {self.retries:3d}"
+                + (f" {self.failed} failed" if self.failed else ""))
+
+
+def mean(measurements):
+    """Mean rate, wall and loop over the repeats (retried runs cost what they cost); retries and failures summed."""
+    n = len(measurements)
+    return Measurement(sum(m.rate for m in measurements) / n, sum(m.wall for m in measurements) / n,
+                       sum(m.loop for m in measurements) / n, sum(m.retries for m in measurements),
+                       sum(m.failed for m in measurements))
 
 
 def loop_rate(out, runs, mode, steps):
     """Simulated s per wall s of the stepping loops alone (sim_server's "done: n steps in t s"):
     the sum over separate runs, which step at the same time; a batch's loop steps all its worlds."""
     rates = []
+    if not runs:
+        return 0.0
     for run in runs:
         with open(os.path.join(out, run.run_id, "sim_server.log")) as f:
             m = re.search(r"done: (\d+) steps in ([\d.]+) s", f.read())
@@ -75,7 +94,7 @@ def add_parser(sub, default_build):
     p.add_argument("--runs", type=int, nargs="+", default=[1, 2, 4, 8], help="parallel runs to measure")
     p.add_argument("--steps", type=int, default=2000, help="control steps per run (0.01 s each)")
     p.add_argument("--robot", choices=sorted(ROBOTS), default="TwoWheeled")
-    p.add_argument("--repeat", type=int, default=3, help="measure each case this often, keep the best")
+    p.add_argument("--repeat", type=int, default=3, help="measure each case this often (the table shows means)")
     p.add_argument("--build", default=default_build)
     p.set_defaults(func=main)
 
@@ -84,19 +103,18 @@ def main(args):
     folder = tempfile.mkdtemp(prefix="lpzsweep_bench_")
     print(f"{args.robot} driven by sox, {args.steps} steps of 0.01 s per run; {os.cpu_count()} cores; "
           f"load average {os.getloadavg()[0]:.1f} at the start")
-    print(f"simulated seconds per wall second, all runs together, best of {args.repeat} (wall time in brackets)")
-    print("each way: whole sweep (its wall time) and the stepping loops alone")
-    print(f"{'runs':>8} {'separate: sweep (wall)  loop':>26} {'batch: sweep (wall)  loop':>26}")
+    print(f"simulated seconds per wall second, all runs together, mean of {args.repeat} (wall time in brackets)")
+    print("each way: whole sweep (its wall time), the stepping loops alone, runs retried after lost frames"
+          " (all repeats)")
+    print(f"{'runs':>5} {'separate: sweep (wall)  loop retries':<34} {'batch: sweep (wall)  loop retries':<34}")
     try:
         for runs in args.runs:
-            best = {}
+            measured = {"separate": [], "batch": []}
             for _ in range(args.repeat):  # the modes alternate, so that a change in load hits both alike
-                for mode in ("separate", "batch"):
-                    m = measure(args.build, mode, runs, args.steps, args.robot, folder)
-                    best[mode] = max(best.get(mode, m), m, key=lambda v: v[0])
-            cells = [f"{best[mode][0]:7.1f} ({best[mode][1]:4.1f} s) {best[mode][2]:7.1f}"
-                     for mode in ("separate", "batch")]
-            print(f"{runs:>8} {cells[0]:>26} {cells[1]:>26}", flush=True)
+                for mode in measured:
+                    measured[mode].append(measure(args.build, mode, runs, args.steps, args.robot, folder))
+            cells = [mean(measured[mode]).cell() for mode in ("separate", "batch")]
+            print(f"{runs:>5} {cells[0]:<34} {cells[1]:<34}", flush=True)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     print(f"load average {os.getloadavg()[0]:.1f} at the end", file=sys.stdout)
