@@ -107,9 +107,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   lpz_warnings(bridge_probe)
 
   # Process tests (tests/test_bridge.py): bridge, agent, logger and the firmware in ecb_emu, each test in
-  # its own DDS domain (60..69 belong to these).
+  # its own DDS domain (60..66; 60..69 belong to these).
   if(TARGET ecb_emu AND TARGET ecb_firmware)
-    set(bridge_tests loop garbage replug agent_killed dimensions bad_input)
+    set(bridge_tests loop garbage replug agent_killed dimensions attach_rules bad_input)
     set(bridge_domain 60)
     foreach(name IN LISTS bridge_tests)
       add_test(NAME bridge_${name} COMMAND /usr/bin/python3 -m unittest -v test_bridge.Bridge.test_${name}

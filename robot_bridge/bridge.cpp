@@ -241,7 +241,11 @@ void RobotBridge::handle_attach_requests() {
 void RobotBridge::attach(const std::string& agent_id, const std::string& message) {
   driver_ = agent_id;
   driven_since_ = step_;
-  watchdog_ = ecb::MotorWatchdog(to_ms(config_.motor_timeout));  // nothing from the new driver yet: zeros
+  // Zeros until the new driver answers; it has motor_timeout for its first answer before it counts as silent.
+  watchdog_ = ecb::MotorWatchdog(to_ms(config_.motor_timeout));
+  if (!agent_id.empty())
+    watchdog_.update(std::vector<double>(static_cast<std::size_t>(link_.dimension().motors), 0.0), Clock::now());
+  answer_step_ = step_;
   alive_nodes_when_answered_ = nodes_.alive_writers();
   publish_drive(message);
   publish_event(agent_id.empty() ? "detach" : "attach", message);

@@ -347,6 +347,36 @@ class Bridge(ProcessTest):
         self.stop(agent2, "agent")
         self.stop(logger, "logger")
 
+    def test_attach_rules(self):
+        """sim_server's rules on the bridge: another agent is refused, take-over replaces the driver."""
+        self.start_emulator()
+        path = self.config(cycle=0.02)
+        logger = self.start_logger(path)
+        probe = self.start_probe()
+        bridge = self.start_bridge(path)
+        agent = self.start_agent(path)
+        wait_for(lambda: self.drive(probe) and self.drive(probe)["agent"] == "sox0", 15, "sox0 to attach")
+        other = ["--domain", str(DOMAIN), "--dds", "cyclone", "--robot", ROBOT, "--controller", "sox", "--id", "sox9",
+                 "--attach-timeout", "10"]
+        refused = self.start("refused", [AGENT, *other])
+        self.assertEqual(refused.wait(20), 3, refused.output())
+        self.assertIn("refused agent sox9: robot stamper0 is driven by sox0", refused.output())
+        # Another id: the refusal of sox9 stays the robot's last drive status (transient local), and
+        # controller_agent takes any refusal naming it as final, even when it asks to take over.
+        other[other.index("sox9")] = "sox8"
+        taker = self.start("taker", [AGENT, *other, "--take-over"])
+        wait_for(lambda: self.drive(probe)["agent"] == "sox8", 15, "sox8 to take over")
+        self.assertIn("took stamper0 over from sox0", self.drive(probe)["message"])
+        self.assertEqual(agent.wait(10), 0, "the replaced agent stops")
+        self.assertIn("taken over by sox8", agent.output())
+        time.sleep(1.0)
+        self.assertEqual(self.drive(probe)["agent"], "sox8", "the new driver keeps the robot")
+        wait_for(lambda: self.pulses() and not neutral(self.pulses()), 10, "sox8 to move the servos")
+        self.stop(bridge, "bridge")
+        self.stop(taker, "agent")
+        self.stop(logger, "logger")
+        self.assertTrue(self.events("attach_refused"))
+
     def test_bad_input(self):
         """Clear messages and exit codes: 2 for configuration errors, 3 when the board cannot be reached."""
         path = self.config()
