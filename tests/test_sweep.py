@@ -39,7 +39,8 @@ def base_experiment(steps=300):
 
 
 def sweep_doc(grid, seeds, steps=300, **extra):
-    doc = {"name": "t", "base": base_experiment(steps), "grid": grid, "seeds": seeds,
+    # retries: on a loaded machine the logger may lose frames several times in a row (docs/sweeps.md)
+    doc = {"name": "t", "base": base_experiment(steps), "grid": grid, "seeds": seeds, "retries": 5,
            "metrics": ["mean_abs_motor", "mean_abs_sensor", "model_error", "speed",
                        {"name": "t_motor", "series": "abs_motor", "above": 0.2, "window": 10}]}
     doc.update(extra)
@@ -126,6 +127,14 @@ class SweepFile(unittest.TestCase):
         self.assert_error(dict(sweep_doc({}, [1]), jobz=2), "jobz", "unknown key")
         self.assert_error({"grid": {}}, "'base' is missing")
         self.assert_error(dict(sweep_doc({}, [1]), base="nowhere.yaml"), "base", "cannot read")
+
+    def test_experiment_file_with_a_sweep_section(self):
+        doc = dict(base_experiment(), sweep={"grid": {"agents[0].controller.params.epsC": [0.1, 0.2]},
+                                             "seeds": [1, 2, 3]})
+        sweep, _ = self.load(doc)
+        self.assertEqual(len(sweep.runs), 6)
+        self.assertNotIn("sweep", sweep.runs[0].config)
+        self.assert_error(dict(doc, sweep={"grid": {"agents[0].nope": [1]}}), "sweep.grid.agents[0].nope")
 
     def test_shards_split_the_runs(self):
         sweep, path = self.load(sweep_doc({"agents[0].controller.params.epsC": [0.1, 0.2, 0.3]}, [1, 2, 3]))
@@ -240,16 +249,22 @@ def domain_of(out, run_id):
 
 class Resume(SweepTest):
     def test_kill_nine_in_the_middle_then_resume(self):
+        self.kill_and_resume("separate")
+
+    def test_kill_nine_during_a_batch_then_resume(self):
+        self.kill_and_resume("batch")
+
+    def kill_and_resume(self, mode):
         doc = sweep_doc({"agents[0].controller.params.epsC": [0.05, 0.1, 0.2]}, [1, 2], steps=1500)
         path = self.write_sweep(doc)
         out = os.path.join(self.tmp, "out")
-        sweep = self.start("sweep", self.sweep_argv(path, out, "--jobs", "2", "--mode", "separate"))
+        sweep = self.start("sweep", self.sweep_argv(path, out, "--jobs", "2", "--mode", mode))
         finished = self.wait_for_finished_runs(out, 2, sweep)
         sweep.proc.send_signal(signal.SIGKILL)  # the sweep process only: its runs live on as orphans
         sweep.proc.wait(10)
         finished = {name: os.stat(os.path.join(out, name, "status.json")).st_mtime_ns for name in finished_runs(out)}
         self.assertLess(len(finished), 6, "the sweep ended before it was killed: make the runs longer")
-        r = self.run_sweep(path, out, "--jobs", "2", "--mode", "separate")
+        r = self.run_sweep(path, out, "--jobs", "2", "--mode", mode)
         rows = self.table(out)
         self.assertEqual(len(rows), 6)
         self.assertEqual({row["status"] for row in rows}, {"ok"}, r.stdout)

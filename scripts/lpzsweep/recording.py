@@ -64,13 +64,13 @@ def source_names(db):
         con.close()
 
 
-def split(batch_db, run_db, renames, config_yaml):
+def split(batch_db, run_db, renames, config_yaml, name):
     """Copies the sources of one run out of a batch recording into `run_db`.
 
     renames: batch id -> the run's own id (robots and agents). Sources, their
     channels and gaps, the agents' parameters and parameter changes are copied;
     the tables get the names they would have had in a recording of the run
-    alone; the run row keeps the batch's metadata with the run's own config."""
+    alone; the run row keeps the batch's metadata with the run's own name and config."""
     if os.path.exists(run_db):
         os.remove(run_db)
     con = sqlite3.connect(run_db)
@@ -82,7 +82,7 @@ def split(batch_db, run_db, renames, config_yaml):
             con.execute(sql)
         con.execute(f"pragma user_version = {int(version)}")
         con.execute("insert into runs select * from b.runs order by id limit 1")
-        con.execute("update runs set config_yaml = ?", (config_yaml,))
+        con.execute("update runs set config_yaml = ?, name = ?", (config_yaml, name))
         (run_id,) = con.execute("select id from runs").fetchone()
         for batch_name, own_name in renames.items():
             _copy_sources(con, batch_name, own_name, run_id, renames)

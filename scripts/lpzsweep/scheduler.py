@@ -226,7 +226,7 @@ class Scheduler:
         with open(os.path.join(run_dir, "config.yaml")) as f:
             config_text = f.read()
         recording.split(os.path.join(unit.work_dir, build.BATCH_DATABASE), os.path.join(run_dir, build.DATABASE),
-                        renames, config_text)
+                        renames, config_text, run.config["experiment"].get("name", "experiment"))
         for name in os.listdir(unit.work_dir):
             if name in ("sim_server.log", "logger_service.log", "batch.yaml"):
                 shutil.copy(os.path.join(unit.work_dir, name), run_dir)
