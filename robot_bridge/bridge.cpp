@@ -1,5 +1,6 @@
 #include "bridge.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -190,12 +191,11 @@ void RobotBridge::run(const std::atomic<bool>& stop) {
   }
   link_.stop();  // MOTOR_STOP: the servos go neutral when the bridge ends
   const double wall = elapsed();
-  const std::string summary =
-      std::to_string(step_) + " steps in " + std::to_string(wall) + " s (" +
-      std::to_string(wall > 0 ? static_cast<double>(step_) / wall : 0.0) + " steps/s), answers applied " +
-      std::to_string(lag_count_) + " times, mean age " +
-      std::to_string(lag_count_ ? static_cast<double>(lag_sum_) / static_cast<double>(lag_count_) : 0.0) +
-      " steps, " + std::to_string(stops_) + " motor stops, " + std::to_string(pacer_.overruns()) + " overruns";
+  const std::string summary = fmt::format(
+      "{} steps in {:.3f} s ({:.1f} steps/s), answers applied {} times, mean age {:.2f} steps, {} motor stops, "
+      "{} overruns",
+      step_, wall, wall > 0 ? static_cast<double>(step_) / wall : 0.0, lag_count_,
+      lag_count_ ? static_cast<double>(lag_sum_) / static_cast<double>(lag_count_) : 0.0, stops_, pacer_.overruns());
   spdlog::info("done: {}", summary);
   spdlog::info("link: {}", toString(link_.counters()));
   report_link(Clock::now(), true);
