@@ -151,6 +151,10 @@ class Scheduler:
                 unit.domain.release()
         progress.show(*self._counts(), 0, 0, force=True)
         self.write_table()
+        try:
+            os.rmdir(os.path.join(self.out_dir, "batches"))  # only if empty: scratch of the batches
+        except OSError:
+            pass
         return self.records
 
     def _room_for(self, unit, running):
