@@ -15,7 +15,7 @@ import unittest
 import numpy as np
 import yaml
 
-from lpztest import BUILD_DIR, SOURCE_DIR, Proc, ProcessTest
+from lpztest import BUILD_DIR, SOURCE_DIR, ProcessTest
 
 SCRIPTS = os.path.join(SOURCE_DIR, "scripts")
 SWEEP = os.path.join(SCRIPTS, "sweep.py")

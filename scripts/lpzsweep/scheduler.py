@@ -189,6 +189,10 @@ class Scheduler:
     def _finish(self, unit, outcome, progress):
         """Records the unit's runs; returns units to run again (the runs of a failed batch, alone)."""
         unit.domain.release()
+        if unit.batched and not outcome.ok and lost_frames_only(outcome) and self._may_retry(unit.runs):
+            self.note(f"batch {unit.runs[0].run_id} (+{len(unit.runs) - 1}): {outcome.failures[0][1]}; trying again")
+            self._clean(unit.work_dir, keep=False)
+            return [Unit(unit.runs, True)]
         if unit.batched and not outcome.ok:
             # Which world broke the batch is not always clear (a bad robot parameter stops the
             # sim_server): its runs go again one by one, and only the bad one fails.
@@ -202,12 +206,10 @@ class Scheduler:
             return retry
         retry = []
         for i, run in enumerate(unit.runs):
-            wall = outcome.wall
             if unit.batched:
                 self._take_out_of_batch(unit, i, run)
-            record, transient = self._record(run, outcome, wall)
-            self.attempts[run.run_id] = self.attempts.get(run.run_id, 0) + 1
-            if transient and self.attempts[run.run_id] <= self.sweep.retries:
+            record, transient = self._record(run, outcome, outcome.wall)
+            if transient and self._may_retry([run]):
                 self.note(f"{run.run_id}: {record['error']}; trying again")
                 self._clean(self.run_dir(run))
                 retry.append(Unit([run], False))
@@ -219,6 +221,12 @@ class Scheduler:
             shutil.rmtree(unit.work_dir, ignore_errors=True)
         self.write_table()
         return retry
+
+    def _may_retry(self, runs):
+        """Counts an attempt of each run; true while they have retries left."""
+        for run in runs:
+            self.attempts[run.run_id] = self.attempts.get(run.run_id, 0) + 1
+        return all(self.attempts[r.run_id] <= self.sweep.retries for r in runs)
 
     def note(self, text):
         self.stream.write(("\n" if self.stream.isatty() else "") + f"sweep {self.sweep.name}: {text}\n")
@@ -244,9 +252,8 @@ class Scheduler:
     def _record(self, run, outcome, wall):
         """(status record, whether the failure is worth a retry: frames lost, not a bad parameter)."""
         if not outcome.ok:
-            lost = all(name == "logger_service" and launch.LOGGER_LOST_FRAMES in message
-                       for name, message in outcome.failures)
-            return results.status_record(run, False, wall, "; ".join(m for _, m in outcome.failures), {}), lost
+            error = "; ".join(m for _, m in outcome.failures)
+            return results.status_record(run, False, wall, error, {}), lost_frames_only(outcome)
         config = build.run_config(run, self.sweep.base_dir)
         try:
             values = metrics.compute(os.path.join(self.run_dir(run), build.DATABASE), config, self.sweep.metrics)
@@ -259,6 +266,12 @@ class Scheduler:
     def write_table(self):
         records = [self.records[r.run_id] for r in self.runs if r.run_id in self.records]
         results.write_table(self.table, records, list(self.sweep.grid), self.metric_columns)
+
+
+def lost_frames_only(outcome):
+    """Only the logger failed, and because frames were missing: worth another attempt."""
+    return all(name == "logger_service" and launch.LOGGER_LOST_FRAMES in message
+               for name, message in outcome.failures)
 
 
 def results_name(shard):
