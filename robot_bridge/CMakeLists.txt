@@ -97,9 +97,17 @@ endif()
 
 # ---- the DDS shell ---------------------------------------------------------------------------------------
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(robot_bridge main.cpp bridge.cpp)
-  target_link_libraries(robot_bridge PRIVATE lpz_ecb lpz_common CLI11::CLI11)
+  add_library(lpz_bridge STATIC bridge.cpp)
+  target_link_libraries(lpz_bridge PUBLIC lpz_ecb lpz_common)
+  lpz_warnings(lpz_bridge)
+  add_executable(robot_bridge main.cpp)
+  target_link_libraries(robot_bridge PRIVATE lpz_bridge lpz_ecb lpz_common CLI11::CLI11)
   lpz_warnings(robot_bridge)
+
+  add_executable(lpz_bridge_test test/bridge_config_test.cpp)
+  target_link_libraries(lpz_bridge_test PRIVATE lpz_bridge GTest::gtest_main)
+  lpz_warnings(lpz_bridge_test)
+  gtest_discover_tests(lpz_bridge_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit" TIMEOUT 60)
 
   # A passive DDS listener the process tests read descriptions, drive and node status from.
   add_executable(bridge_probe test/bridge_probe.cpp)
