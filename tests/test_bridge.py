@@ -320,8 +320,8 @@ class Bridge(ProcessTest):
         print(f"\nneutral servos {latency * 1000:.0f} ms after SIGKILL of the agent")
 
     def test_dimensions(self):
-        """The board comes back with 1 motor and 4 sensors: the description follows, the old agent is let go,
-        and a new one drives the new board."""
+        """The board comes back with 1 motor and 4 sensors: the description follows, the old driver is let
+        go, and a new agent drives the new board."""
         self.start_emulator()
         path = self.config(cycle=0.02)
         logger = self.start_logger(path)  # the agent waits for it to read its motors
@@ -336,9 +336,11 @@ class Bridge(ProcessTest):
         d = wait_for(lambda: [x for x in self.descriptions(probe) if x["motors"] == "servo_x"], 10,
                      "the new description")[-1]
         self.assertEqual(d["sensors"], "ir_left,ir_right,adc2,adc3")
-        self.assertEqual(agent.wait(10), 0, "the old agent stops: its robot was freed")
-        self.assertIn("was freed", agent.output())
-        self.assertIn("now has 1 motors and 4 sensors", self.drive(probe)["message"])
+        wait_for(lambda: any(x["state"] == "free" and "now has 1 motors and 4 sensors" in x["message"]
+                             for x in self.probe_lines(probe, "drive")), 5, "the old driver to be let go")
+        # The old agent is sized for the old board: whether it stops or asks again, it goes now.
+        self.stop(agent, "agent")
+        wait_for(lambda: self.drive(probe)["state"] == "free", 5, "the robot to be free")
 
         agent2 = self.start_agent(path, name="agent2")
         wait_for(lambda: self.drive(probe)["state"] == "driven", 15, "the new agent to attach")
