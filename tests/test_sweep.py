@@ -206,7 +206,10 @@ class Isolation(SweepTest):
             alone = recording_of(outs["alone"], run.run_id)
             for label in ("separate", "batch"):
                 rec = recording_of(outs[label], run.run_id)
-                self.assertEqual(sorted(rec), ["internals:sox0", "motors:sc0", "sensors:sc0"], label)
+                # only its own robot and agent (a pose source too with a sim_server that publishes poses)
+                self.assertEqual(sorted(rec), sorted(alone), label)
+                self.assertEqual({s.split(":")[1] for s in rec}, {"sc0", "sox0"}, label)
+                self.assertLessEqual({"internals:sox0", "motors:sc0", "sensors:sc0"}, set(rec), label)
                 self.assertEqual(rec["sensors:sc0"].shape, (400, 2 + channels), f"{label} {run.run_id}")
                 for source in rec:
                     # Column 1 of the motors (sim_time) is the logger's latest sensor time when it read
@@ -214,7 +217,7 @@ class Isolation(SweepTest):
                     columns = [c for c in range(rec[source].shape[1]) if not (source.startswith("motors") and c == 1)]
                     np.testing.assert_array_equal(rec[source][:, columns], alone[source][:, columns],
                                                   f"{label} {run.run_id} {source}")
-                self.assertEqual(counters(outs[label], run.run_id), [(0, 0, 0)] * 3)
+                self.assertEqual(counters(outs[label], run.run_id), [(0, 0, 0)] * len(rec))
         # separate runs at the same time had their own domains
         domains = {domain_of(outs["separate"], r.run_id) for r in runs}
         self.assertEqual(len(domains), 2)

@@ -5,7 +5,8 @@ Per-step series (docs/sweeps.md says why each is computed as it is):
   abs_motor    mean |y| over the motors
   abs_sensor   mean |x| over the sensors
   speed        body speed [m/s]: the planar speed hypot(vx, vy) of the robot's pose source
-               (pose:<robot>, recorded when the sim_server publishes poses); without one,
+               (pose:<robot>, recorded when the sim_server publishes poses; not for the
+               body-less ShortCircuit, whose poses are zeros); without one,
                estimated from the sensors: TwoWheeled and FourWheeled from
                the wheel-speed sensors (mean wheel rate x max speed x wheel radius),
                Barrel from the rolling angle atan2(axis_x, axis_z); other robots (ShortCircuit,
@@ -172,7 +173,9 @@ class Series:
 
     def _speed(self):
         kind = self.entry.get("kind")
-        if self.pose is not None and len(self.pose.steps) and {"vx", "vy"} <= set(self.pose.names):
+        # A ShortCircuit has no body: its poses are zeros.
+        if (kind != "ShortCircuit" and self.pose is not None and len(self.pose.steps)
+                and {"vx", "vy"} <= set(self.pose.names)):
             self.origin["speed"] = "body pose"
             return self.pose.times, np.hypot(self.pose.column("vx"), self.pose.column("vy"))
         if kind in WHEELS and all(n in self.sensor_names for n in WHEELS[kind][0]):
