@@ -368,6 +368,27 @@ class Metrics(SweepTest):
         status = results.read_status(os.path.join(out, row["run_id"]))
         self.assertEqual(status["status"], "ok")
 
+    def test_two_wheeled_at_constant_motors(self):
+        """Both wheels at y = 0.5: 0.5 x 12 rad/s x 0.255 m = 1.53 m/s once accelerated, from the
+        body pose (or the wheel sensors with a sim_server without poses), and the same from both."""
+        doc = sweep_doc({"agents[0].controller.params.value": [0.5]}, [1], steps=300)
+        doc["metrics"] = ["speed", {"name": "t_fast", "series": "speed", "above": 1.0, "window": 1}]
+        doc["base"]["sim"]["robots"] = [{"id": "nimm2", "kind": "TwoWheeled"}]
+        doc["base"]["agents"][0].update(robot="nimm2", controller={"kind": "constant", "params": {"value": 0.5}},
+                                         wiring={"kind": "one_to_one", "noise": "none", "strength": 0, "tau": 0.1})
+        path = self.write_sweep(doc)
+        out = os.path.join(self.tmp, "out")
+        self.run_sweep(path, out)
+        (row,) = self.table(out)
+        self.assertIn(row["speed_from"], ("body pose", "wheel sensors"))
+        self.assertAlmostEqual(float(row["speed"]), 1.53, delta=0.2)
+        self.assertLess(float(row["t_fast"]), 1.0)
+        series = metrics.Series(os.path.join(out, row["run_id"], "run.sqlite"), "nimm2", "sox0",
+                                {"id": "nimm2", "kind": "TwoWheeled"})
+        series.pose = None  # the estimate from the wheel sensors
+        wheels = np.mean(series.get("speed")[1])
+        self.assertAlmostEqual(wheels, float(row["speed"]), delta=0.05 * wheels)
+
 
 if __name__ == "__main__":
     unittest.main()
