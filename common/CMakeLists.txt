@@ -10,6 +10,7 @@ add_library(lpz_common STATIC
   src/topics.cpp
   src/experiment.cpp
   src/status.cpp
+  src/parameter_server.cpp
   src/network.cpp
   src/participant.cpp
   src/dds/fastdds_participant.cpp

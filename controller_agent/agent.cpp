@@ -2,12 +2,24 @@
 
 #include <spdlog/spdlog.h>
 
+#include <optional>
 #include <thread>
 
 namespace lpz::agent {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+
+namespace {
+NodeStatus make_status(const AgentConfig& config) {
+  NodeStatus s;
+  s.node_id = config.id;
+  s.role = NodeRole::agent;
+  s.state = NodeState::starting;
+  s.robot_id = config.robot_id;
+  return s;
+}
+}  // namespace
 
 Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<ctrl::AgentCore> core)
     : participant_(participant),
@@ -19,10 +31,8 @@ Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
       attach_(participant.create_writer<AttachRequest>(topic::kAttach, qos::description())),
       internals_description_(participant.create_writer<InternalsDescription>(topic::kAgents, qos::description())),
-      parameters_(participant.create_writer<ParameterState>(topic::kParameters, qos::description())),
       events_(participant.create_writer<Event>(topic::kEvents, qos::events())),
-      status_(participant, NodeStatus{config_.id, NodeRole::agent, NodeState::starting, "", "", 0, "",
-                                      config_.robot_id, 0, 0, ""}) {
+      status_(participant, make_status(config_)) {
   core_->on_event = [this](const std::string& text) {
     spdlog::warn("{}", text);
     publish_event("controller", text);
@@ -58,10 +68,25 @@ RobotDescription Agent::find_robot(const std::atomic<bool>& stop) {
                    "). Is the sim_server running with the same domain and network profile?");
 }
 
+void Agent::request_attach() {
+  attach_.write(AttachRequest{config_.id, robot_.robot_id, "", config_.take_over, false});
+}
+
+std::vector<Parameter> Agent::parameters() const {
+  std::vector<Parameter> out;
+  for (const auto& p : core_->parameters())
+    out.push_back(Parameter{p.name, core_->get(p.name), p.min_value, p.max_value, p.help});
+  return out;
+}
+
 void Agent::attach(const RobotDescription& robot, const std::atomic<bool>& stop) {
-  attach_.write(AttachRequest{config_.id, robot.robot_id, "", config_.take_over, false});
+  request_attach();
   const auto deadline = Clock::now() + config_.attach_timeout;
   auto last_request = Clock::now();
+  // The drive topic keeps the server's last word: a refusal may be an old one
+  // (an earlier run of this agent id). It counts once no grant followed it.
+  std::optional<Clock::time_point> refused_at;
+  std::string refusal;
   while (!stop && Clock::now() < deadline) {
     for (const auto& d : drive_.take()) {
       if (d.robot_id != robot.robot_id) continue;
@@ -70,11 +95,15 @@ void Agent::attach(const RobotDescription& robot, const std::atomic<bool>& stop)
         spdlog::info("driving {} ({}) served by {} from step {}", robot.robot_id, robot.kind, robot.sim_id, d.step);
         return;
       }
-      if (d.message.rfind("refused agent " + config_.id + ":", 0) == 0) throw AgentError(d.message);
+      if (!config_.take_over && d.message.rfind("refused agent " + config_.id + ":", 0) == 0) {
+        if (!refused_at) refused_at = Clock::now();
+        refusal = d.message;
+      }
     }
+    if (refused_at && Clock::now() - *refused_at > 1500ms) throw AgentError(refusal);
     // The server may not have seen us yet (discovery is asymmetric): ask again.
     if (Clock::now() - last_request > 1s) {
-      attach_.write(AttachRequest{config_.id, robot.robot_id, "", config_.take_over, false});
+      request_attach();
       last_request = Clock::now();
     }
     signal_->wait(50ms);
@@ -93,22 +122,53 @@ void Agent::wait_for_readers(const std::atomic<bool>& stop) {
   }
 }
 
+// Follows the robot's drive state: taken over by another agent -> stop;
+// freed (its server restarted, or lost us) -> ask again; granted anew (a new
+// server counts steps from 0) -> answer from that step on.
 bool Agent::still_driving() {
   for (const auto& d : drive_.take()) {
-    if (d.robot_id != robot_.robot_id || d.agent_id == config_.id) continue;
-    stop_reason_ = d.agent_id.empty() ? "robot " + robot_.robot_id + " was freed"
-                                      : "robot " + robot_.robot_id + " was taken over by " + d.agent_id;
-    return false;
+    if (d.robot_id != robot_.robot_id) continue;
+    if (d.agent_id == config_.id) {
+      drive_since_ = d.step;
+    } else if (d.agent_id.empty()) {
+      for (const auto& desc : robots_.take())
+        if (desc.robot_id == robot_.robot_id &&
+            (desc.sensor_names.size() != robot_.sensor_names.size() ||
+             desc.motor_names.size() != robot_.motor_names.size())) {
+          stop_reason_ = "robot " + robot_.robot_id + " now has " + std::to_string(desc.sensor_names.size()) +
+                         " sensors and " + std::to_string(desc.motor_names.size()) +
+                         " motors; this controller was made for " + std::to_string(robot_.sensor_names.size()) +
+                         " and " + std::to_string(robot_.motor_names.size()) + " (start a new agent)";
+          return false;
+        }
+      spdlog::warn("robot {} was freed by its server; asking to drive it again", robot_.robot_id);
+      config_.take_over = false;
+      request_attach();
+    } else {
+      stop_reason_ = "robot " + robot_.robot_id + " was taken over by " + d.agent_id;
+      return false;
+    }
   }
   return true;
 }
 
+// Also notices a new incarnation of the server (another pid or host): it
+// counts steps from 0 again, so our memory of answered steps is void.
 bool Agent::sim_stopped() {
-  for (const auto& n : nodes_.take())
-    if (n.role == NodeRole::sim && n.node_id == robot_.sim_id && n.state == NodeState::stopped) {
+  for (const auto& n : nodes_.take()) {
+    if ((n.role != NodeRole::sim && n.role != NodeRole::bridge) || n.node_id != robot_.sim_id) continue;
+    const std::string incarnation = n.host + ":" + std::to_string(n.pid);
+    if (!sim_incarnation_.empty() && incarnation != sim_incarnation_) {
+      spdlog::info("server {} restarted ({} -> {}); answering its steps from the start", n.node_id,
+                   sim_incarnation_, incarnation);
+      answered_any_ = false;
+    }
+    sim_incarnation_ = incarnation;
+    if (n.state == NodeState::stopped && config_.exit_with_sim) {
       stop_reason_ = "simulation " + n.node_id + " stopped after " + std::to_string(n.step) + " steps";
       return true;
     }
+  }
   return false;
 }
 
@@ -131,6 +191,7 @@ void Agent::answer(const SensorFrame& frame) {
   motors_.write(last_answer_);
   answered_any_ = true;
   ++steps_;
+  last_sim_time_ = frame.sim_time;
   if (core_->internals_interval > 0 && frame.step % static_cast<uint64_t>(core_->internals_interval) == 0) {
     core_->internals(internals_values_);
     internals_frame_.step = frame.step;
@@ -150,7 +211,9 @@ void Agent::run(const std::atomic<bool>& stop) {
   internals_values_.setZero(core_->internal_count());
 
   sensors_ = participant_.create_reader<SensorFrame>(topic::sensors(robot_.robot_id), qos::frame_reader(), signal_);
-  motors_ = participant_.create_writer<MotorFrame>(topic::motors(robot_.robot_id), qos::frames());
+  // The lease lets the server notice within half a second that we died (SIGKILL included).
+  motors_ = participant_.create_writer<MotorFrame>(topic::motors(robot_.robot_id),
+                                                   qos::frames().lease(std::chrono::milliseconds(500)));
   internals_ = participant_.create_writer<InternalsFrame>(topic::internals(config_.id),
                                                          qos::frames(static_cast<std::size_t>(core_->internal_count())));
   last_answer_.robot_id = robot_.robot_id;
@@ -159,10 +222,14 @@ void Agent::run(const std::atomic<bool>& stop) {
   internals_description_.write(InternalsDescription{config_.id, robot_.robot_id, core_->controller().kind(),
                                                     core_->internal_names(),
                                                     static_cast<uint32_t>(core_->internals_interval)});
-  ParameterState params{config_.id, 0, {}};
-  for (const auto& p : core_->parameters())
-    params.parameters.push_back(Parameter{p.name, core_->get(p.name), p.min_value, p.max_value, p.help});
-  parameters_.write(params);
+  ParameterServer::Handlers handlers;
+  handlers.list = [this] { return parameters(); };
+  handlers.set = [this](const std::string& name, double value) { core_->set(name, value); };
+  handlers.store = [this](const std::string& path) { core_->store_file(path); };
+  handlers.load = [this](const std::string& path) { core_->restore_file(path); };
+  handlers.step = [this] { return last_answer_.step; };
+  handlers.sim_time = [this] { return last_sim_time_; };
+  params_ = std::make_unique<ParameterServer>(participant_, config_.id, std::move(handlers), signal_);
   status_.set_robot(robot_.robot_id);
 
   attach(robot_, stop);
@@ -175,8 +242,9 @@ void Agent::run(const std::atomic<bool>& stop) {
     sensors_.take(inbox_);
     if (!robot_.lockstep && inbox_.size() > 1) inbox_.erase(inbox_.begin(), inbox_.end() - 1);  // newest only
     for (const auto& frame : inbox_) answer(frame);
+    params_->poll();
     if (!still_driving()) break;
-    if (config_.exit_with_sim && sim_stopped()) break;
+    if (sim_stopped()) break;
   }
   if (!stop_reason_.empty()) spdlog::info("{}; {} steps answered", stop_reason_, steps_);
   if (stop_reason_.rfind("robot", 0) != 0)

@@ -10,6 +10,7 @@
 
 #include "lpz/ctrl/agent_core.hpp"
 #include "lpz/dds/participant.hpp"
+#include "lpz/parameter_server.hpp"
 #include "lpz/status.hpp"
 #include "lpz/topics.hpp"
 
@@ -45,6 +46,8 @@ class Agent {
   void wait_for_readers(const std::atomic<bool>& stop);
   void answer(const SensorFrame& frame);
   bool still_driving();
+  void request_attach();
+  std::vector<Parameter> parameters() const;
   bool sim_stopped();
   void publish_event(const std::string& kind, const std::string& text);
 
@@ -57,7 +60,6 @@ class Agent {
   dds::Reader<NodeStatus> nodes_;
   dds::Writer<AttachRequest> attach_;
   dds::Writer<InternalsDescription> internals_description_;
-  dds::Writer<ParameterState> parameters_;
   dds::Writer<Event> events_;
   StatusPublisher status_;
 
@@ -73,6 +75,9 @@ class Agent {
   std::vector<SensorFrame> inbox_;
   uint64_t steps_ = 0;
   std::string stop_reason_;
+  std::unique_ptr<ParameterServer> params_;
+  double last_sim_time_ = 0;
+  std::string sim_incarnation_;  // host:pid of the robot's server
 };
 
 }  // namespace lpz::agent

@@ -42,14 +42,14 @@ int main(int argc, char** argv) {
   CLI::App app{"lpzdds controller agent: drives a robot (simulated or real) with a self-organizing controller"};
   lpz::CommonOptions options;
   lpz::add_common_options(app, options);
-  std::string agent_id, robot, robot_kind, controller = "sox", noise_kind = "colored", state_file;
+  std::string agent_id, id_override, robot, robot_kind, controller = "sox", noise_kind = "colored", state_file;
   std::vector<std::string> sets;
   double noise = 0.05, tau = 0.1;
   int internals_interval = 1;
   bool take_over = false;
   double attach_timeout = 30;
   app.add_option("--agent", agent_id, "the agent entry of the experiment file to run (its id)");
-  app.add_option("--id", agent_id, "id of this agent (without a file; at most 11 characters)");
+  app.add_option("--id", id_override, "id of this agent (default: the entry's id; at most 11 characters)");
   app.add_option("--robot", robot, "id of the robot to drive (default: the entry's robot, else the first free)");
   app.add_option("--robot-kind", robot_kind, "drive the first free robot of this kind");
   app.add_option("--controller", controller, "without a file: controller kind (sox, sos, invertmotornstep, dep, ...)");
@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
       core = lpz::ctrl::make_agent_core(lpz::config::Node::parse(yaml.str(), "<command line>"), seed);
       config.id = agent_id.empty() ? controller.substr(0, 6) + "_" + std::to_string(::getpid() % 10000) : agent_id;
     }
+    if (!id_override.empty()) config.id = id_override;
     if (!robot.empty()) config.robot_id = robot;
     if (!robot_kind.empty()) config.robot_kind = robot_kind;
     if (take_over) config.take_over = true;

@@ -10,6 +10,16 @@ namespace lpz::logger {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+namespace {
+NodeStatus make_status(const std::string& id) {
+  NodeStatus s;
+  s.node_id = id;
+  s.role = NodeRole::logger;
+  s.state = NodeState::running;
+  return s;
+}
+}  // namespace
+
 // One recorded stream of frames (a robot's sensors or motors, an agent's internals).
 struct LoggerService::Stream {
   std::string kind, name, robot;
@@ -39,7 +49,7 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
       changes_(participant.create_reader<ParameterChange>(topic::kParameterChanges, qos::events(), signal_)),
       parameters_(participant.create_reader<ParameterState>(topic::kParameters, qos::description(), signal_)),
       drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description(), signal_)),
-      status_(participant, NodeStatus{config_.id, NodeRole::logger, NodeState::running, "", "", 0, "", "", 0, 0, ""}) {}
+      status_(participant, make_status(config_.id)) {}
 
 LoggerService::~LoggerService() = default;
 
@@ -91,7 +101,7 @@ void LoggerService::discover() {
     streams_.push_back(std::move(s));
   }
   for (const auto& n : nodes_.take())
-    if (n.role == NodeRole::sim) note_sim(n);
+    if (n.role == NodeRole::sim || n.role == NodeRole::bridge) note_sim(n);  // both serve robots
 }
 
 void LoggerService::note_sim(const NodeStatus& s) {

@@ -11,6 +11,16 @@ namespace lpz::server {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+namespace {
+NodeStatus make_status(const std::string& id) {
+  NodeStatus s;
+  s.node_id = id;
+  s.role = NodeRole::sim;
+  s.state = NodeState::starting;
+  return s;
+}
+}  // namespace
+
 ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   ServerConfig c;
   c.id = sim.get<std::string>("id", c.id);
@@ -32,6 +42,10 @@ ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   const int pose_interval = sim.get<int>("pose_interval", 1);
   if (pose_interval < 0) sim["pose_interval"].fail("must be >= 0 (0 = no poses)");
   c.pose_interval = static_cast<uint32_t>(pose_interval);
+  const auto on_detach = sim.get<std::string>("on_detach", "zero");
+  if (on_detach != "zero" && on_detach != "wait")
+    sim["on_detach"].fail("expected zero (run on with zero motors) or wait (halt until an agent attaches)");
+  c.wait_on_detach = on_detach == "wait";
   return c;
 }
 
@@ -51,6 +65,9 @@ struct SimServer::Robot {
   SensorFrame frame;             // reused sensor frame
   RobotPose pose_frame;
   uint64_t foreign_frames = 0;   // motor frames from an agent that does not drive it
+  bool driver_seen_alive = false;  // the driver's motor writer was alive (or matched) once
+  bool driver_liveliness_tracked = false;  // the middleware reports its liveliness
+  bool was_driven = false;
 };
 
 SimServer::SimServer(dds::Participant& participant, ServerConfig config,
@@ -65,7 +82,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
       commands_(participant.create_reader<SimCommand>(topic::kSimCommands, qos::commands(), signal_)),
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
-      status_(participant, NodeStatus{config_.id, NodeRole::sim, NodeState::starting, "", "", 0, "", "", 0, 0, ""}) {
+      status_(participant, make_status(config_.id)) {
   for (auto& world : worlds_) {
     for (std::size_t i = 0; i < world->robot_count(); ++i) {
       const auto& info = world->robot_info(i);
@@ -91,6 +108,37 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
     }
   }
   if (robots_.empty()) throw std::invalid_argument("the simulation has no robots");
+  ParameterServer::Handlers handlers;
+  handlers.list = [this] { return parameters(); };
+  handlers.set = [this](const std::string& name, double value) { set_parameter(name, value); };
+  handlers.step = [this] { return step_; };
+  handlers.sim_time = [this] { return worlds_.front()->time(); };
+  params_ = std::make_unique<ParameterServer>(participant, config_.id, std::move(handlers), signal_);
+}
+
+std::vector<Parameter> SimServer::parameters() const {
+  return {Parameter{"realtime_factor", config_.realtime_factor, 0, 1e6,
+                    "1 = wall clock, k = k times faster, 0 = as fast as possible"},
+          Parameter{"motor_timeout", config_.motor_timeout, 0.01, 3600,
+                    "lockstep: seconds to wait for motors before stepping on"}};
+}
+
+void SimServer::set_parameter(const std::string& name, double value) {
+  for (const auto& p : parameters()) {
+    if (p.name != name) continue;
+    if (!std::isfinite(value) || value < p.min_value || value > p.max_value)
+      throw std::out_of_range(name + " = " + std::to_string(value) + " is outside its range [" +
+                              std::to_string(p.min_value) + ", " + std::to_string(p.max_value) + "]");
+    if (name == "realtime_factor") {
+      config_.realtime_factor = value;
+      pace_origin_ = Clock::now();
+      pace_origin_step_ = step_;
+    } else {
+      config_.motor_timeout = value;
+    }
+    return;
+  }
+  throw std::invalid_argument("unknown parameter '" + name + "' (known: realtime_factor, motor_timeout)");
 }
 
 SimServer::~SimServer() = default;
@@ -129,19 +177,58 @@ void SimServer::attach(Robot& r, const std::string& agent_id, const std::string&
   r.driver = agent_id;
   r.driven_since = step_;
   r.answered = false;
+  r.driver_seen_alive = false;
+  r.driver_liveliness_tracked = false;
+  r.was_driven = r.was_driven || !agent_id.empty();
   publish_drive(r, message);
   publish_event(agent_id.empty() ? "detach" : "attach", message);
   spdlog::info("{}", message);
 }
 
+// A robot without a driver gets safe (zero) motors.
+void SimServer::release(Robot& r, const std::string& kind, const std::string& message) {
+  std::fill(r.y.begin(), r.y.end(), 0.0);
+  r.driver.clear();
+  r.driven_since = step_;
+  publish_drive(r, message);
+  publish_event(kind, message);
+  spdlog::warn("{}", message);
+}
+
+// An agent that died (SIGKILL, a lost host) stops asserting the liveliness of
+// its motor writer; within the 500 ms lease the robot is freed with zero
+// motors. A Fast DDS reader tracks no liveliness of Cyclone writers (Cyclone
+// sends none of its own): there the match itself ends, at Cyclone's 0.8 s
+// participant lease.
+void SimServer::check_drivers_alive() {
+  for (auto& r : robots_) {
+    if (r->driver.empty()) continue;
+    const int alive = r->motors.alive_writers();
+    const int matched = r->motors.matched_writers();
+    if (alive > 0) r->driver_liveliness_tracked = true;
+    if (alive > 0 || (!r->driver_liveliness_tracked && matched > 0)) {
+      r->driver_seen_alive = true;
+    } else if (r->driver_seen_alive) {
+      release(*r, "agent_lost", "lost agent " + r->driver + " of robot " + r->description.robot_id + " at step " +
+                                    std::to_string(step_) + " (no liveliness); zero motors until an agent attaches");
+    }
+  }
+}
+
+bool SimServer::waiting_for_agents() {
+  if (!config_.lockstep || !config_.wait_on_detach) return false;
+  for (const auto& r : robots_)
+    if (r->was_driven && r->driver.empty()) return true;
+  return false;
+}
+
 void SimServer::handle_attach_requests() {
+  check_drivers_alive();
   for (const auto& req : attach_requests_.take()) {
     if (req.detach) {
       for (auto& r : robots_)
-        if (r->driver == req.agent_id) {
-          std::fill(r->y.begin(), r->y.end(), 0.0);  // a robot without a driver gets safe motors
-          attach(*r, "", "agent " + req.agent_id + " detached from " + r->description.robot_id);
-        }
+        if (r->driver == req.agent_id)
+          release(*r, "detach", "agent " + req.agent_id + " detached from " + r->description.robot_id);
       continue;
     }
     Robot* r = find_robot_for(req);
@@ -165,6 +252,7 @@ void SimServer::handle_attach_requests() {
 }
 
 void SimServer::handle_commands() {
+  params_->poll();
   for (const auto& cmd : commands_.take()) {
     if (cmd.sim_id != config_.id && cmd.sim_id != "*") continue;
     switch (cmd.kind) {
@@ -354,6 +442,8 @@ void SimServer::collect_motors() {
     }
     signal_->wait(std::chrono::milliseconds(20));
     handle_attach_requests();
+    handle_commands();
+    if (quit_) return;
   }
 }
 
@@ -391,7 +481,7 @@ void SimServer::run() {
   while (!quit_ && (config_.steps == 0 || step_ < config_.steps)) {
     handle_attach_requests();
     handle_commands();
-    if (paused_ && !single_step_) {
+    if ((paused_ && !single_step_) || waiting_for_agents()) {
       signal_->wait(50ms);
       continue;
     }

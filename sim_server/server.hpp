@@ -10,6 +10,7 @@
 
 #include "lpz/config.hpp"
 #include "lpz/dds/participant.hpp"
+#include "lpz/parameter_server.hpp"
 #include "lpz/sim/world.hpp"
 #include "lpz/status.hpp"
 #include "lpz/topics.hpp"
@@ -26,6 +27,7 @@ struct ServerConfig {
   bool await_agents = true;      // lockstep: start only when every robot is driven
   int loggers = 0;               // loggers to wait for before step 0
   uint32_t pose_interval = 1;    // publish each robot's body pose every k-th step; 0: never
+  bool wait_on_detach = false;   // lockstep: a robot that lost its agent halts the world until one attaches
   uint64_t steps = 0;            // 0: until a quit command
 
   // Reads the server's keys of the `sim` section (the worlds are the core's).
@@ -56,6 +58,11 @@ class SimServer {
   void handle_attach_requests();
   void handle_commands();
   void attach(Robot& robot, const std::string& agent_id, const std::string& message);
+  void release(Robot& robot, const std::string& kind, const std::string& message);
+  void check_drivers_alive();
+  bool waiting_for_agents();
+  std::vector<Parameter> parameters() const;
+  void set_parameter(const std::string& name, double value);
   void publish_drive(const Robot& robot, const std::string& message);
   void publish_event(const std::string& kind, const std::string& text);
   void wait_for_start();
@@ -79,6 +86,7 @@ class SimServer {
   dds::Reader<SimCommand> commands_;
   dds::Reader<NodeStatus> nodes_;
   StatusPublisher status_;
+  std::unique_ptr<ParameterServer> params_;
   std::vector<NodeStatus> known_nodes_;
 
   uint64_t step_ = 0;  // control steps done; monotonic across resets

@@ -54,7 +54,14 @@ class Proc:
                 pass
             self.proc.wait(timeout=10)
 
+    def close(self):
+        self.kill()
+        self._log.close()
+
     def output(self):
+        if self._log.closed:
+            with open(self.log_path) as f:
+                return f.read()
         self._log.flush()
         with open(self.log_path) as f:
             return f.read()
@@ -69,7 +76,7 @@ class ProcessTest(unittest.TestCase):
 
     def tearDown(self):
         for p in self.procs:
-            p.kill()
+            p.close()
 
     def write_config(self, cfg, name="exp.yaml"):
         path = os.path.join(self.tmp, name)

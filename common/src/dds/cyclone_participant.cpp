@@ -171,7 +171,11 @@ std::string domain_config(const NetworkProfile& net) {
   // Unicast discovery only: nothing is sent to multicast groups on any interface.
   xml << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
       << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-      << "<MaxAutoParticipantIndex>31</MaxAutoParticipantIndex><Peers>";
+      << "<MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>"
+      // Cyclone's automatic liveliness rides on its participant lease (10 s by
+      // default): a Fast DDS reader would notice a killed Cyclone writer only
+      // then. 0.8 s keeps that under a second in mixed setups too.
+      << "<LeaseDuration>0.8s</LeaseDuration><Peers>";
   if (net.kind == NetworkProfile::Kind::local)
     xml << "<Peer address=\"127.0.0.1\"/>";
   else

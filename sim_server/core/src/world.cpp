@@ -148,7 +148,7 @@ std::vector<std::string> joined(std::initializer_list<const std::vector<std::str
 
 const std::vector<std::string>& default_shell_keys() {
   static const std::vector<std::string> keys{"id",           "mode",          "realtime_factor", "motor_timeout",
-                                             "start_timeout", "await_agents", "pose_interval"};
+                                             "start_timeout", "await_agents", "pose_interval", "on_detach"};
   return keys;
 }
 
