@@ -35,3 +35,26 @@ gtest_discover_tests(lpz_common_test DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "uni
 add_executable(lpz_pingpong tools/pingpong.cpp)
 target_link_libraries(lpz_pingpong PRIVATE lpz_common CLI11::CLI11)
 lpz_warnings(lpz_pingpong)
+
+# lpz: the command-line tool and console (docs/cli.md). The console needs GNU
+# readline (libreadline-dev); without it the rest of the project still builds.
+pkg_check_modules(READLINE IMPORTED_TARGET readline)
+if(READLINE_FOUND)
+  add_executable(lpz
+    tools/lpz/main.cpp
+    tools/lpz/session.cpp
+    tools/lpz/graph.cpp
+    tools/lpz/parameter_client.cpp
+    tools/lpz/sim_control.cpp
+    tools/lpz/list.cpp
+    tools/lpz/echo.cpp
+    tools/lpz/params.cpp
+    tools/lpz/channels.cpp
+    tools/lpz/text.cpp
+    tools/lpz/console.cpp
+    tools/lpz/line_reader.cpp)
+  target_link_libraries(lpz PRIVATE lpz_common CLI11::CLI11 PkgConfig::READLINE)
+  lpz_warnings(lpz)
+else()
+  message(WARNING "lpz (the command-line tool) is not built: GNU readline not found (apt install libreadline-dev)")
+endif()
