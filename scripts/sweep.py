@@ -91,7 +91,7 @@ def main(argv=None):
     run.add_argument("--rerun-failed", action="store_true", help="run failed runs again too")
     run.add_argument("--shard", help="i/N: run every N-th run starting with the i-th (1..N), for several hosts")
     run.add_argument("--mode", choices=spec.MODES, help="batch: many worlds per sim_server; separate: one "
-                                                        "process set per run (default: the file's, else batch)")
+                                                        "process set per run (default: the file's, else separate)")
     run.add_argument("--dds", help="DDS vendor of every process: fastdds | cyclone")
     run.add_argument("--build", default=DEFAULT_BUILD, help="build folder (default: $LPZ_BUILD_DIR, else build)")
     run.set_defaults(func=cmd_run)
