@@ -33,7 +33,10 @@ struct LoggerService::Stream {
   std::vector<SensorFrame> sensor_buf;
   std::vector<MotorFrame> motor_buf;
   std::vector<InternalsFrame> internals_buf;
-  double last_time = 0;  // motors carry no time: the robot's latest sensor time
+  double control_period = 0.01;  // [s] step_size x control_interval of the robot
+  // Motor frames carry no time: they get the time of the sensor frame of the
+  // same step (recent ones kept here), so a run recorded twice is identical.
+  std::map<uint64_t, double> sensor_times;
 };
 
 LoggerService::LoggerService(dds::Participant& participant, log::Store& store, int64_t run, LoggerConfig config)
@@ -67,6 +70,7 @@ void LoggerService::discover() {
     sensors->name = sensors->robot = d.robot_id;
     sensors->source = store_.add_source(run_, "sensors", d.robot_id, d.sensor_names, {1, d.robot_id});
     sensors->sensors = participant_.create_reader<SensorFrame>(topic::sensors(d.robot_id), qos::frame_reader(), signal_);
+    sensors->control_period = d.step_size * d.control_interval;
     auto motors = std::make_unique<Stream>();
     motors->kind = "motors";
     motors->name = motors->robot = d.robot_id;
@@ -138,21 +142,30 @@ bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims
 
 std::size_t LoggerService::record() {
   std::size_t n = 0;
-  double latest_time = 0;
   for (auto& s : streams_) {
     if (s->sensors) {
       s->sensor_buf.clear();
       s->sensors.take(s->sensor_buf);
-      for (const auto& f : s->sensor_buf) store_.append(s->source, f.step, f.sim_time, f.values);
-      if (!s->sensor_buf.empty()) s->last_time = s->sensor_buf.back().sim_time;
+      for (const auto& f : s->sensor_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.values);
+        s->sensor_times[f.step] = f.sim_time;
+      }
+      while (s->sensor_times.size() > 4096) s->sensor_times.erase(s->sensor_times.begin());
       n += s->sensor_buf.size();
     } else if (s->motors) {
       s->motor_buf.clear();
       s->motors.take(s->motor_buf);
-      // Motor frames answer a sensor frame: they carry its step; the time is that of the robot's latest sensors.
+      const Stream* sensors = nullptr;
       for (const auto& other : streams_)
-        if (other->kind == "sensors" && other->name == s->name) latest_time = other->last_time;
-      for (const auto& f : s->motor_buf) store_.append(s->source, f.step, latest_time, f.values);
+        if (other->kind == "sensors" && other->name == s->name) sensors = other.get();
+      for (const auto& f : s->motor_buf) {
+        // The time of the sensor frame this answers; without it (not seen yet), step x period.
+        auto t = sensors ? sensors->sensor_times.find(f.step) : decltype(sensors->sensor_times.end()){};
+        const double time = sensors && t != sensors->sensor_times.end()
+                                ? t->second
+                                : static_cast<double>(f.step) * (sensors ? sensors->control_period : 0.01);
+        store_.append(s->source, f.step, time, f.values);
+      }
       n += s->motor_buf.size();
     } else if (s->pose) {
       s->pose_buf.clear();

@@ -1,0 +1,11 @@
+#!/usr/bin/python3
+"""The sweep benchmark: total simulated seconds per wall second for 1, 2, 4, 8
+parallel runs, separate process sets vs one server with many worlds.
+Same as `scripts/sweep.py bench` (docs/sweeps.md)."""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import sweep  # noqa: E402
+
+sys.exit(sweep.main(["bench"] + sys.argv[1:]))
