@@ -2,11 +2,14 @@
 sim_server, controller_agent (and logger_service) as processes on loopback,
 lpz as a separate process talking to them (docs/cli.md)."""
 
+import fcntl
 import os
 import pty
 import re
 import select
+import signal
 import subprocess
+import termios
 import time
 import unittest
 
@@ -138,6 +141,14 @@ class Echo(CliTest):
         self.assertGreater(float(m.group(1)), 100, "realtime_factor 5 at 0.01 s per step is about 500 per s")
         self.assertLess(float(m.group(1)), 1000)
 
+        # Ctrl-C ends an endless echo cleanly, with the average rate.
+        watcher = self.start("rate", [LPZ, "--config", self.path, "echo", "sensors", "sc0", "--rate"])
+        time.sleep(3)
+        watcher.proc.send_signal(signal.SIGINT)
+        self.assertEqual(watcher.wait(10), 0, watcher.output())
+        self.assertRegex(watcher.output(), r"(?m)^rate: [\d.]+ Hz over 1\.\d\d s")
+        self.assertRegex(watcher.output(), r"(?m)^average rate: [\d.]+ Hz over [\d.]+ s \(\d+ frames\)$")
+
         bad = self.lpz("echo", "internals", "sox0", "--channels", "nothing[*]", "--count", "1")
         self.assertEqual(bad.returncode, 2)
         self.assertIn("C[0,0]", bad.stderr, "names the available channels")
@@ -174,6 +185,15 @@ class Param(CliTest):
         self.assertIn("epsA", r.stderr, "the refusal lists the known names")
         r = self.lpz("param", "get", "sox0", "epsX")
         self.assertEqual(r.returncode, 1)
+
+        # The other vendor: a Fast DDS lpz sets, a Cyclone DDS lpz reads (the run is Cyclone).
+        r = self.lpz("--dds", "fastdds", "param", "set", "sox0", "epsA", "0.125")
+        self.assertEqual((r.returncode, r.stdout), (0, "sox0: epsA = 0.125\n"), r.stderr)
+        self.assertEqual(self.lpz("--dds", "cyclone", "param", "get", "sox0", "epsA").stdout, "epsA = 0.125\n")
+
+        # The sim has parameters too.
+        r = self.lpz("param", "set", "sim0", "realtime_factor", "4")
+        self.assertEqual((r.returncode, r.stdout), (0, "sim0: realtime_factor = 4\n"), r.stderr)
 
         r = self.lpz("param", "set", "sox0", "epsC", "fast")
         self.assertEqual(r.returncode, 2, "not a number")
@@ -292,8 +312,10 @@ class Console(CliTest):
         self.start_run()
         env = dict(os.environ, HOME=self.tmp, TERM="dumb")
         master, slave = pty.openpty()
+        # The terminal becomes the console's controlling terminal, so that Ctrl-C is a SIGINT as in a shell.
         p = subprocess.Popen([LPZ, "--config", self.path, "console"], stdin=slave, stdout=slave, stderr=slave,
-                             env=env, start_new_session=True)
+                             env=env, start_new_session=True,
+                             preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
         os.close(slave)
         transcript = []
 
@@ -332,6 +354,10 @@ class Console(CliTest):
             self.assertIn("stored", until(r"lpz> "))
             send(f"load sox0 {path}\r")
             self.assertIn("loaded", until(r"lpz> "))
+            send("sho\x03")  # Ctrl-C drops the line
+            until(r"\^C")
+            send("help\r")
+            self.assertIn("set [NODE] NAME=VALUE", until(r"lpz> "))
             send("bogus\r")
             self.assertIn("unknown command 'bogus'", until(r"lpz> "))
             send("quit\r")

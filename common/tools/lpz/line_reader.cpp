@@ -10,6 +10,8 @@
 #include <readline/history.h>
 #include <readline/readline.h>
 
+#include "interrupt.hpp"
+
 namespace lpz::cli {
 
 namespace {
@@ -37,6 +39,10 @@ class TerminalReader : public LineReader {
     rl_readline_name = "lpz";  // for conditional settings in ~/.inputrc
     rl_attempted_completion_function = &TerminalReader::complete;
     rl_basic_word_break_characters = const_cast<char*>(" \t\n\"'");
+    // Ctrl-C drops the line being typed, as in a shell, instead of leaving:
+    // our SIGINT handler (session.hpp) sets the flag, readline calls the hook.
+    rl_catch_signals = 0;
+    rl_signal_event_hook = &TerminalReader::on_signal;
     using_history();
     stifle_history(1000);
     if (!history_file_.empty()) read_history(history_file_.c_str());
@@ -62,6 +68,15 @@ class TerminalReader : public LineReader {
   bool interactive() const override { return true; }
 
  private:
+  static int on_signal() {
+    if (!g_interrupted.exchange(false)) return 0;
+    rl_replace_line("", 0);
+    std::fputs("^C\n", stdout);
+    rl_on_new_line();
+    rl_redisplay();
+    return 0;
+  }
+
   static char** complete(const char* text, int start, int /*end*/) {
     rl_attempted_completion_over = 1;  // no file names unless the completer asks for them
     if (!completer_) return nullptr;

@@ -3,12 +3,12 @@
 // parameter and simulation protocols, created when first needed.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
 
 #include "graph.hpp"
+#include "interrupt.hpp"
 #include "lpz/experiment.hpp"
 #include "parameter_client.hpp"
 #include "sim_control.hpp"
@@ -26,7 +26,7 @@ class Session {
   const std::string& node_id() const { return node_id_; }
   int domain() const { return participant_->domain(); }
   std::chrono::milliseconds timeout() const { return timeout_; }
-  // Sends "domain 42 (cyclone, local)" for messages.
+  // "domain 42 (cyclone, local)", for messages.
   std::string describe() const;
 
  private:
@@ -40,9 +40,5 @@ class Session {
   std::unique_ptr<ParameterClient> parameters_;
   std::unique_ptr<SimControl> sims_;
 };
-
-// Set by SIGINT: long-running commands (echo, view) end cleanly on Ctrl-C.
-extern std::atomic<bool> g_interrupted;
-void install_interrupt_handler();
 
 }  // namespace lpz::cli

@@ -1,0 +1,14 @@
+// Ctrl-C: long-running commands (echo, view) end cleanly, and the console's
+// prompt drops the line being typed instead of leaving.
+#pragma once
+
+#include <atomic>
+
+namespace lpz::cli {
+
+// Set by SIGINT; whoever acts on it clears it.
+extern std::atomic<bool> g_interrupted;
+// Installs the SIGINT handler (without SA_RESTART, so blocking reads return).
+void install_interrupt_handler();
+
+}  // namespace lpz::cli
