@@ -307,6 +307,28 @@ class Console(CliTest):
         self.assertIn("epsC", r.stdout, "show ran after the failed set")
         self.quit_run()
 
+    def test_show_falls_back_to_the_announced_parameters(self):
+        """A frozen agent answers nothing: show gives its parameters as last announced on lpz/parameters."""
+        self.start_run()
+        p = subprocess.Popen([LPZ, "--config", self.path, "--timeout", "2", "console"], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            p.stdin.write("ls\n")
+            p.stdin.flush()
+            while not re.match(r"^\s+1\s+sox0$", p.stdout.readline().rstrip("\n")):
+                pass  # until ls listed sox0 as an object
+            os.kill(self.agent.proc.pid, signal.SIGSTOP)
+            out, err = p.communicate("show sox0\nset sox0 epsC=0.2\nquit\n", timeout=30)
+        finally:
+            os.kill(self.agent.proc.pid, signal.SIGCONT)
+            if p.poll() is None:
+                p.kill()
+        self.assertIn("(sox0 did not answer; its parameters as last announced on lpz/parameters", out)
+        self.assertRegex(out, r"epsC\s+0.1\s+0\s+5")
+        self.assertIn("no node 'sox0' answered", err, "set has no fallback")
+        self.assertEqual(p.returncode, 3, "the last failure: nobody answered")
+        self.quit_run()
+
     def test_terminal(self):
         """The console on a pseudo-terminal: prompt, readline tab completion, history."""
         self.start_run()
