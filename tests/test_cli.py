@@ -197,6 +197,9 @@ class Param(CliTest):
 
         r = self.lpz("param", "set", "sox0", "epsC", "fast")
         self.assertEqual(r.returncode, 2, "not a number")
+        r = self.lpz("param", "set", "sox0", "epsC")
+        self.assertEqual(r.returncode, 2, "a value is missing")
+        self.assertIn("value", r.stderr)
 
         r = self.lpz("--timeout", "2", "param", "get", "sox9", "epsC")
         self.assertEqual(r.returncode, 3)

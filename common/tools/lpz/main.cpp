@@ -112,7 +112,11 @@ int main(int argc, char** argv) {
   console->add_option("--wait", wait_s, "discovery time before the first prompt (default 1.5)")
       ->check(CLI::NonNegativeNumber);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : lpz::cli::kBadInput;  // --help is not an error; a bad option is bad input
+  }
 
   try {
     const lpz::Experiment experiment = lpz::load_experiment(options);
