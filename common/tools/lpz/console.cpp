@@ -200,7 +200,7 @@ void Console::sim(const std::string& kind, const Args& args) {
   sim_command(session_, rest.empty() ? "*" : rest[0], kind, value, out_);
 }
 
-Completion Console::complete(const std::string& before, const std::string& /*word*/) {
+Completion Console::complete(const std::string& before) {
   session_.graph().poll();
   const Graph& graph = session_.graph();
   const Args done = split_words(before);  // the words before the one being completed

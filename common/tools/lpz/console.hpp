@@ -24,7 +24,7 @@ class Console {
   // Runs one line; false once the console should end.
   bool execute(const std::string& line);
   // Completion candidates (for LineReader).
-  Completion complete(const std::string& before, const std::string& word);
+  Completion complete(const std::string& before);
 
  private:
   using Args = std::vector<std::string>;

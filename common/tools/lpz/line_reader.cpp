@@ -81,7 +81,7 @@ class TerminalReader : public LineReader {
     rl_attempted_completion_over = 1;  // no file names unless the completer asks for them
     if (!completer_) return nullptr;
     const std::string before(rl_line_buffer, static_cast<std::size_t>(start));
-    Completion c = completer_(before, text);
+    Completion c = completer_(before);
     if (c.files) {
       rl_attempted_completion_over = 0;
       return nullptr;

@@ -20,14 +20,14 @@ class LineReader {
   virtual bool interactive() const = 0;
 };
 
-// Completion candidates for the word being typed: (text of the line before
-// the word, the partial word) -> candidates. `files` is set to let readline
-// complete file names instead. A completed "NAME=" gets no space after it.
+// Completion candidates for the word being typed, given the text of the line
+// before it; the reader keeps those that start with what was typed. `files`
+// lets readline complete file names instead. A completed "NAME=" gets no space.
 struct Completion {
   std::vector<std::string> words;
   bool files = false;
 };
-using Completer = std::function<Completion(const std::string& before, const std::string& word)>;
+using Completer = std::function<Completion(const std::string& before)>;
 
 // A terminal reader when stdin is a tty, else a plain line reader on std::cin.
 // `history_file`: where the terminal reader keeps its history (empty: none).

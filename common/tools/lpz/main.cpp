@@ -41,7 +41,7 @@ int run_console(Session& session, double wait_s) {
   lpz::cli::Console console(session, std::cout, std::cerr);
   auto reader = lpz::cli::make_line_reader(
       "lpz> ", history_file(),
-      [&console](const std::string& before, const std::string& word) { return console.complete(before, word); });
+      [&console](const std::string& before) { return console.complete(before); });
   const int code = console.run(*reader);
   status.set_state(lpz::NodeState::stopped);
   return reader->interactive() ? 0 : code;
