@@ -111,10 +111,13 @@ void Agent::attach(const RobotDescription& robot, const std::atomic<bool>& stop)
   if (!stop) throw AgentError("the server of robot " + robot.robot_id + " did not answer the attach request");
 }
 
-// Every frame we write must reach the server and the loggers: wait until they see our writers.
+// Every frame we write must reach the server and the loggers: wait until they
+// see our writers; and we must see the server's sensor writer (discovery is
+// asymmetric), else its first frame waits for a resend.
 void Agent::wait_for_readers(const std::atomic<bool>& stop) {
   const auto deadline = Clock::now() + config_.attach_timeout;
-  while (!stop && (motors_.matched_readers() < 1 + config_.loggers || internals_.matched_readers() < config_.loggers)) {
+  while (!stop && (motors_.matched_readers() < 1 + config_.loggers || internals_.matched_readers() < config_.loggers ||
+                   sensors_.matched_writers() < 1)) {
     if (Clock::now() > deadline)
       throw AgentError("the motor topic of " + robot_.robot_id + " has " + std::to_string(motors_.matched_readers()) +
                        " readers, expected the server and " + std::to_string(config_.loggers) + " logger(s)");
@@ -236,15 +239,20 @@ void Agent::run(const std::atomic<bool>& stop) {
   wait_for_readers(stop);
   status_.set_state(NodeState::running);
 
+  auto last_housekeeping = Clock::now();
   while (!stop) {
     signal_->wait(100ms);
     inbox_.clear();
     sensors_.take(inbox_);
     if (!robot_.lockstep && inbox_.size() > 1) inbox_.erase(inbox_.begin(), inbox_.end() - 1);  // newest only
     for (const auto& frame : inbox_) answer(frame);
-    params_->poll();
-    if (!still_driving()) break;
-    if (sim_stopped()) break;
+    // Parameters, drive state, the server's status: every 5 ms, off the hot path.
+    if (inbox_.empty() || Clock::now() - last_housekeeping > 5ms) {
+      params_->poll();
+      if (!still_driving()) break;
+      if (sim_stopped()) break;
+      last_housekeeping = Clock::now();
+    }
   }
   if (!stop_reason_.empty()) spdlog::info("{}; {} steps answered", stop_reason_, steps_);
   if (stop_reason_.rfind("robot", 0) != 0)

@@ -437,13 +437,18 @@ void SimServer::collect_motors() {
     // frame went out. Resending is harmless: agents answer a repeat from cache.
     if (now - last_send > std::chrono::duration<double>(config_.resend_after)) {
       for (auto& r : robots_)
-        if (!r->driver.empty() && !r->answered) r->sensors.write(r->frame);
+        if (!r->driver.empty() && !r->answered) {
+          r->sensors.write(r->frame);
+          ++resends_;
+        }
       last_send = now;
     }
     signal_->wait(std::chrono::milliseconds(20));
-    handle_attach_requests();
-    handle_commands();
-    if (quit_) return;
+    if (Clock::now() - start > 5ms) {  // a late answer: look after the rest meanwhile
+      handle_attach_requests();
+      handle_commands();
+      if (quit_) return;
+    }
   }
 }
 
@@ -478,9 +483,15 @@ void SimServer::run() {
   pace_origin_ = Clock::now();
   pace_origin_step_ = 0;
   const auto t0 = Clock::now();
+  auto last_housekeeping = Clock::now() - 1s;
   while (!quit_ && (config_.steps == 0 || step_ < config_.steps)) {
-    handle_attach_requests();
-    handle_commands();
+    // Attach requests, commands, parameters, liveliness: every 5 ms, not every
+    // step, so the lockstep hot path stays a publish, a wait and a physics step.
+    if (Clock::now() - last_housekeeping > 5ms || paused_) {
+      handle_attach_requests();
+      handle_commands();
+      last_housekeeping = Clock::now();
+    }
     if ((paused_ && !single_step_) || waiting_for_agents()) {
       signal_->wait(50ms);
       continue;
@@ -495,8 +506,8 @@ void SimServer::run() {
     pace();
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  spdlog::info("done: {} steps in {:.3f} s ({:.0f} steps/s), {} motor timeouts", step_, wall,
-               wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_);
+  spdlog::info("done: {} steps in {:.3f} s ({:.0f} steps/s), {} motor timeouts, {} resent frames", step_, wall,
+               wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_, resends_);
   publish_event("run_end", std::to_string(step_) + " steps");
   status_.progress(step_);
   status_.set_state(NodeState::stopped);

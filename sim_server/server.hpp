@@ -94,6 +94,7 @@ class SimServer {
   bool single_step_ = false;
   bool quit_ = false;
   uint64_t motor_timeouts_ = 0;
+  uint64_t resends_ = 0;  // sensor frames sent again because no answer came in time
   std::chrono::steady_clock::time_point pace_origin_;
   uint64_t pace_origin_step_ = 0;
 };

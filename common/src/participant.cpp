@@ -9,7 +9,7 @@ namespace lpz::dds {
 std::chrono::microseconds Signal::default_spin() {
   static const std::chrono::microseconds spin = [] {
     const char* env = std::getenv("LPZ_SPIN_US");
-    return std::chrono::microseconds(env && *env ? std::max(0L, std::strtol(env, nullptr, 10)) : 50L);
+    return std::chrono::microseconds(env && *env ? std::max(0L, std::strtol(env, nullptr, 10)) : 200L);
   }();
   return spin;
 }
@@ -23,13 +23,22 @@ void Signal::notify() {
 }
 
 bool Signal::wait(std::chrono::nanoseconds timeout) {
-  if (spin_.count() > 0) {
-    const auto until = std::chrono::steady_clock::now() + std::min<std::chrono::nanoseconds>(spin_, timeout);
-    while (std::chrono::steady_clock::now() < until) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto learn = [&](bool notified) {
+    const double us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+    recent_wait_us_ = 0.8 * recent_wait_us_ + 0.2 * (notified ? us : 1e9);
+    return notified;
+  };
+  const double spin_us = std::min<double>(static_cast<double>(spin_.count()), 1.5 * recent_wait_us_);
+  if (spin_.count() > 0 && recent_wait_us_ < static_cast<double>(spin_.count())) {
+    const auto until = start + std::min<std::chrono::nanoseconds>(
+                                   std::chrono::nanoseconds(static_cast<int64_t>(spin_us * 1000)), timeout);
+    while (Clock::now() < until) {
       const uint64_t g = generation_.load(std::memory_order_acquire);
       if (g != seen_) {
         seen_ = g;
-        return true;
+        return learn(true);
       }
       std::this_thread::yield();  // lets the middleware's receive thread run on a busy core
     }
@@ -37,7 +46,7 @@ bool Signal::wait(std::chrono::nanoseconds timeout) {
   std::unique_lock<std::mutex> lock(mutex_);
   const bool notified = cv_.wait_for(lock, timeout, [this] { return generation_.load() != seen_; });
   seen_ = generation_.load();
-  return notified;
+  return learn(notified);
 }
 
 std::unique_ptr<Participant> Participant::create(Vendor vendor, int domain, NetworkProfile network,

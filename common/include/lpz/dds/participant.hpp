@@ -70,11 +70,12 @@ class Signal {
  public:
   void notify();
   // Waits until notify() was called since the last wait returned true, or
-  // until the timeout. Returns true if notified. Spins briefly first (see
-  // set_spin): waking a sleeping thread costs tens of microseconds on a VM,
-  // more than a lockstep round trip's own work.
+  // until the timeout. Returns true if notified. Spins first while recent
+  // waits were short (adaptive, like an adaptive mutex): waking a sleeping
+  // thread costs tens of microseconds on a VM, as much as a lockstep round
+  // trip; a node that waits long (an agent among fifty) does not spin at all.
   bool wait(std::chrono::nanoseconds timeout);
-  // How long wait() polls before it sleeps; default LPZ_SPIN_US or 50 us; 0: never spin.
+  // The most wait() ever spins; default LPZ_SPIN_US or 200 us; 0: never spin.
   void set_spin(std::chrono::microseconds spin) { spin_ = spin; }
 
  private:
@@ -83,6 +84,7 @@ class Signal {
   std::atomic<uint64_t> generation_{0};
   uint64_t seen_ = 0;
   std::chrono::microseconds spin_ = default_spin();
+  double recent_wait_us_ = 1e9;  // moving average of how long waits took (starts: "long")
   static std::chrono::microseconds default_spin();
 };
 

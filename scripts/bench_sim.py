@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""The simulation benchmark of issue 3, in one run:
+
+1. physics alone: lpz_sim_bench's real-time factor per robot (headless, 100 Hz);
+2. the whole lockstep loop: sim_server + controller_agent (Sox) over DDS per
+   robot, real-time factor = simulated seconds / wall seconds;
+3. the floor of (2): the DDS round trip of the loop's payload (lpz_pingpong),
+   as a real-time factor (round trips/s x 0.01 s);
+4. scaling: 1, 10 and 50 TwoWheeled robots, in one world and in separate
+   worlds of one sim_server, one agent process per robot.
+The loop should reach at least half of min(physics, floor).
+
+    scripts/bench_sim.py [--steps 3000] [--build build] [--vendor cyclone] [--scale 1,10,50]
+Loopback only.
+"""
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import yaml
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DT = 0.01
+ROBOTS = [("TwoWheeled", {}), ("FourWheeled", {}), ("Barrel", {}), ("Spherical", {}),
+          ("PlanarSnake", {"segments": 16}), ("Armband", {}), ("RockingStamper", {})]
+# The line of lpz_sim_bench's table that matches each robot above.
+BENCH_LINE = {"TwoWheeled": "TwoWheeled  ", "FourWheeled": "FourWheeled", "Barrel": "Barrel",
+              "Spherical": "Spherical (axis", "PlanarSnake": "PlanarSnake, 16", "Armband": "Armband",
+              "RockingStamper": "RockingStamper"}
+
+
+def exe(build, folder, name):
+    return os.path.join(build, folder, name)
+
+
+def physics_alone(build):
+    out = subprocess.run([exe(build, "sim_server", "lpz_sim_bench"), "10"], capture_output=True, text=True,
+                         timeout=600).stdout
+    rtf = {}
+    for kind, prefix in BENCH_LINE.items():
+        for line in out.splitlines():
+            if line.startswith(prefix):
+                rtf[kind] = float(re.split(r"\s{2,}", line.strip())[2])  # name, bodies, RTF, ...
+                break
+    return rtf, out
+
+
+def experiment(tmp, name, worlds, steps, domain):
+    agents = [{"id": f"a{i}", "robot": r["id"], "controller": {"kind": "sox"},
+               "wiring": {"kind": "one_to_one", "noise": "colored", "strength": 0.05, "tau": 0.1}}
+              for i, r in enumerate(r for w in worlds for r in w["robots"])]
+    cfg = {"experiment": {"name": name, "seed": 1, "steps": steps, "domain": domain},
+           "dds": {"vendor": "cyclone", "network": "local"},
+           "sim": {"id": "sim0", "mode": "lockstep", "step_size": DT, "control_interval": 1,
+                   "realtime_factor": 0, "start_timeout": 120, "pose_interval": 0, "worlds": worlds},
+           "agents": agents}
+    path = os.path.join(tmp, name + ".yaml")
+    with open(path, "w") as f:
+        yaml.safe_dump(cfg, f)
+    return path, [a["id"] for a in agents]
+
+
+def loop(build, path, agent_ids, vendor):
+    agents = [subprocess.Popen([exe(build, "controller_agent", "controller_agent"), "--config", path, "--agent", a,
+                                "--dds", vendor, "--attach-timeout", "120"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for a in agent_ids]
+    sim = subprocess.run([exe(build, "sim_server", "sim_server"), "--config", path, "--dds", vendor],
+                         capture_output=True, text=True, timeout=900)
+    for a in agents:
+        a.wait(timeout=60)
+    m = re.search(r"done: (\d+) steps in ([\d.]+) s", sim.stdout + sim.stderr)
+    if not m:
+        raise SystemExit(f"bench_sim: the loop failed:\n{sim.stderr[-2000:]}")
+    return int(m.group(1)) * DT / float(m.group(2))
+
+
+def floor(build, vendor, domain, count=3000):
+    pong = subprocess.Popen([exe(build, "common", "lpz_pingpong"), "pong", "--dds", vendor, "--domain", str(domain)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    out = subprocess.run([exe(build, "common", "lpz_pingpong"), "ping", "--dds", vendor, "--domain", str(domain),
+                          "--count", str(count)], capture_output=True, text=True, timeout=120).stdout
+    pong.wait(timeout=30)
+    return float(re.search(r"= ([\d.]+) per s", out).group(1)) * DT
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.environ.get("LPZ_BUILD_DIR", os.path.join(ROOT, "build")))
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--vendor", default="cyclone")
+    ap.add_argument("--scale", default="1,10,50")
+    ap.add_argument("--domain", type=int, default=78)
+    args = ap.parse_args()
+    tmp = tempfile.mkdtemp(prefix="lpzbenchsim_")
+
+    physics, raw = physics_alone(args.build)
+    dds_floor = floor(args.build, args.vendor, args.domain)
+    print(f"Lockstep loop over DDS ({args.vendor}, sim_server + one controller_agent with Sox), "
+          f"{args.steps} steps of {DT} s; DDS round-trip floor = {dds_floor:.0f}x real time\n")
+    print("| robot | physics alone RTF | full loop RTF | half of min(physics, floor) | ok |")
+    print("|---|---:|---:|---:|:-:|")
+    for kind, extra in ROBOTS:
+        worlds = [{"name": "w0", "robots": [dict({"id": "r0", "kind": kind}, **extra)]}]
+        path, ids = experiment(tmp, kind, worlds, args.steps, args.domain)
+        rtf = loop(args.build, path, ids, args.vendor)
+        bound = 0.5 * min(physics.get(kind, float("inf")), dds_floor)
+        print(f"| {kind} | {physics.get(kind, float('nan')):.0f} | {rtf:.0f} | {bound:.0f} | "
+              f"{'yes' if rtf >= bound else 'NO'} |", flush=True)
+
+    print("\nScaling, TwoWheeled robots, one agent process per robot "
+          f"({max(300, args.steps // 5)} steps): real-time factor of the whole loop, and per robot\n")
+    print("| robots | one world: RTF | per robot | separate worlds: RTF | per robot |")
+    print("|---:|---:|---:|---:|---:|")
+    for n in [int(x) for x in args.scale.split(",")]:
+        steps = max(300, args.steps // 5)
+        robots = [{"id": f"r{i}", "kind": "TwoWheeled", "position": [2.0 * (i % 10), 2.0 * (i // 10)]}
+                  for i in range(n)]
+        one = experiment(tmp, f"one{n}", [{"name": "w0", "robots": robots}], steps, args.domain)
+        sep = experiment(tmp, f"sep{n}", [{"name": f"w{i}", "robots": [r]} for i, r in enumerate(robots)],
+                         steps, args.domain)
+        r_one = loop(args.build, *one, args.vendor)
+        r_sep = loop(args.build, *sep, args.vendor)
+        print(f"| {n} | {r_one:.1f} | {r_one * n:.1f} | {r_sep:.1f} | {r_sep * n:.1f} |", flush=True)
+    print("\n(per robot = simulated robot-seconds per wall second; physics alone from lpz_sim_bench:)\n")
+    print(raw)
+
+
+if __name__ == "__main__":
+    main()
