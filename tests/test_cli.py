@@ -45,7 +45,7 @@ class CliTest(ProcessTest):
                 pass
         super().tearDown()
 
-    def start_run(self, logger=False, mode="lockstep", realtime_factor=5):
+    def start_run(self, logger=False, mode="lockstep", realtime_factor=5, dds="cyclone"):
         cfg = self.config(steps=0)
         cfg["sim"]["mode"] = mode
         cfg["sim"]["realtime_factor"] = realtime_factor
@@ -53,9 +53,9 @@ class CliTest(ProcessTest):
             del cfg["logger"]
         self.path = self.write_config(cfg)
         if logger:
-            self.start("logger", [LOGGER, "--config", self.path])
-        self.agent = self.start("agent", [AGENT, "--config", self.path, "--agent", "sox0"])
-        self.sim = self.start("sim", [SIM, "--config", self.path])
+            self.start("logger", [LOGGER, "--config", self.path, "--dds", dds])
+        self.agent = self.start("agent", [AGENT, "--config", self.path, "--agent", "sox0", "--dds", dds])
+        self.sim = self.start("sim", [SIM, "--config", self.path, "--dds", dds])
         # Running once a sensor frame flows.
         r = self.lpz("echo", "sensors", "sc0", "--count", "1", timeout=60)
         self.assertEqual(r.returncode, 0, f"the run did not start: {r.stderr}\nsim log:\n{self.sim.output()[-2000:]}")
@@ -206,6 +206,22 @@ class Param(CliTest):
         self.assertIn(f"no node 'sox9' answered on domain {self.config()['experiment']['domain']} within 2 s",
                       r.stderr)
         self.assertIn("sox0", r.stderr.split("nodes seen:")[1])
+        self.quit_run()
+
+    def test_fastdds_run(self):
+        """A Fast DDS run (free-running) steered by a Cyclone DDS lpz, and by a Fast DDS one."""
+        self.start_run(dds="fastdds", mode="free")
+        for dds in ("cyclone", "fastdds"):
+            r = self.lpz("--dds", dds, "param", "set", "sox0", "epsC", "0.5")
+            self.assertEqual((r.returncode, r.stdout), (0, "sox0: epsC = 0.5\n"), f"{dds}: {r.stderr}")
+            r = self.lpz("--dds", dds, "echo", "internals", "sox0", "--channels", "C[0,0]", "--count", "3")
+            self.assertEqual(len(r.stdout.splitlines()), 3, f"{dds}: {r.stdout} {r.stderr}")
+            r = self.lpz("--dds", dds, "console", stdin="set sox0 epsA=0.3\nview sox0 h[*]\n")
+            self.assertEqual(r.returncode, 0, f"{dds}: {r.stderr}")
+            self.assertIn("sox0: epsA = 0.3", r.stdout)
+            self.assertRegex(r.stdout, r"sox0: step \d+ .* h\[0\]=\S+  h\[1\]=\S+")
+        row = node_row(self.lpz("list", "nodes").stdout, "sim0")
+        self.assertEqual(row[3], "fastdds")
         self.quit_run()
 
     def test_store_load(self):
