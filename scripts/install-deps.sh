@@ -8,7 +8,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   cyclonedds-dev cyclonedds-tools
   # maths, physics, configuration, logging, command lines, storage
-  libeigen3-dev libbullet-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libsqlite3-dev sqlite3
+  libeigen3-dev libbullet-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libreadline-dev libsqlite3-dev sqlite3
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 util-linux procps tmux
   # plots and scripts

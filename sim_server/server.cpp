@@ -275,7 +275,7 @@ void SimServer::handle_commands() {
         break;
       case SimCommandKind::set_speed:
         if (cmd.value < 0 || !std::isfinite(cmd.value)) {
-          publish_event("command_refused", "real-time factor must be >= 0");
+          publish_event("command_refused", "from " + cmd.sender_id + ": real-time factor must be >= 0");
           continue;
         }
         config_.realtime_factor = cmd.value;

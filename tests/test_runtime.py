@@ -4,12 +4,17 @@ SIGKILL is noticed within the liveliness bound and its robot gets zero motors,
 then a new agent attaches; a sim_server restarted under a running agent is
 found again without restarting the agent. Real processes, loopback."""
 
+import os
 import re
+import sqlite3
+import subprocess
 import sys
 import time
 import unittest
 
-from lpztest import AGENT, LOGGER, SIM, ProcessTest, frames
+from lpztest import AGENT, BUILD_DIR, LOGGER, SIM, ProcessTest, frames
+
+LPZ = os.path.join(BUILD_DIR, "common", "lpz")
 
 
 def wait_for(proc, pattern, timeout):
@@ -112,6 +117,52 @@ class Runtime(ProcessTest):
         _, _, x = frames(cfg["logger"]["database"], "sensors", "sc0")
         for k in range(lost + 1, healed):
             self.assertEqual(x[k], [0.0, 0.0], f"step {k}: a robot without agent has zero motors")
+
+    def test_parameter_set_shows_in_the_next_internals_and_in_the_log(self):
+        cfg, path = self.experiment(steps=1500, rtf=3)
+        cfg["agents"][0]["controller"] = {"kind": "invertmotornstep", "params": {"epsC": 0.1}}
+        path = self.write_config(cfg)
+        logger = self.start("logger", [LOGGER, "--config", path])
+        agent = self.agent("sox0", path)
+        sim = self.start("sim", [SIM, "--config", path])
+        wait_for(sim, r"running in lockstep", 30)
+        time.sleep(1.0)
+        vendor = ["--dds", self.AGENT_DDS]
+        r = subprocess.run([LPZ, "--config", path] + vendor + ["param", "set", "sox0", "epsC", "0.05"],
+                           capture_output=True, text=True, timeout=30)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        bad = subprocess.run([LPZ, "--config", path] + vendor + ["param", "set", "sox0", "epsC", "99"],
+                             capture_output=True, text=True, timeout=30)
+        self.assertEqual(bad.returncode, 1, bad.stdout + bad.stderr)
+        self.assertIn("range", bad.stdout + bad.stderr, "the refusal names the allowed range")
+        self.assertEqual(sim.wait(120), 0, sim.output())
+        agent.wait(30)
+        self.assertEqual(logger.wait(30), 0, logger.output())
+        db = cfg["logger"]["database"]
+        con = sqlite3.connect(db)
+        change = con.execute("select step, old_value, new_value, changed_by from parameter_changes "
+                             "where owner='sox0' and name='epsC'").fetchall()
+        con.close()
+        self.assertEqual(len(change), 1, "one accepted change, recorded once; the refused one not at all")
+        step, old, new, by = change[0]
+        self.assertAlmostEqual(old, 0.1)
+        self.assertAlmostEqual(new, 0.05)
+        self.assertTrue(by.startswith("cli") or by.startswith("lpz"), by)
+        steps, _, internals = frames(db, "internals", "sox0")
+        names = self.internal_names(db)
+        col = names.index("epsC")
+        by_step = dict(zip(steps, (row[col] for row in internals)))
+        self.assertAlmostEqual(by_step[step], 0.1, msg="before the change")
+        self.assertAlmostEqual(by_step[step + 1], 0.05, msg="the next internals carry the new value")
+
+    @staticmethod
+    def internal_names(db):
+        con = sqlite3.connect(db)
+        names = [r[0] for r in con.execute(
+            "select c.name from channels c join sources s on s.id=c.source_id "
+            "where s.kind='internals' order by c.position")]
+        con.close()
+        return names
 
     def test_restarted_sim_is_found_again_by_its_agent(self):
         cfg = self.config(steps=0)  # until killed
