@@ -18,6 +18,10 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--network", o.network, "network profile: local (loopback only, default) | hosts");
   app.add_option("--interface", o.interface, "hosts profile: network interface to use");
   app.add_option("--peers", o.peers, "hosts profile: comma-separated IPv4 addresses of the hosts");
+  app.add_option("--security-dir", o.security_dir,
+                 "DDS Security: PKI folder made by scripts/lpz_pki.sh (turns security on; default LPZ_SECURITY_DIR)");
+  app.add_option("--identity", o.identity,
+                 "DDS Security: identity name in that folder (default LPZ_IDENTITY, then the process's id)");
   app.add_option("--steps", o.steps, "control steps to run (0 = until stopped)");
   app.add_option("--seed", o.seed, "random seed of the run");
   app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error")
@@ -32,6 +36,44 @@ std::vector<std::string> split_commas(const std::string& s) {
   while (std::getline(in, item, ','))
     if (!item.empty()) out.push_back(item);
   return out;
+}
+
+// `path` taken relative to `base` (a folder) unless it is absolute.
+std::string absolute(const std::string& path, const std::string& base) {
+  if (path.empty() || path.front() == '/') return path;
+  return base + "/" + path;
+}
+
+std::string current_dir() {
+  char buf[4096];
+  return getcwd(buf, sizeof buf) ? std::string(buf) : std::string(".");
+}
+
+// The folder holding `file`, absolute.
+std::string folder_of(const std::string& file) {
+  const std::string abs = absolute(file, current_dir());
+  const auto slash = abs.find_last_of('/');
+  return slash == 0 ? "/" : abs.substr(0, slash);
+}
+
+// dds.security: either every file, or pki_dir (+ identity); paths relative to `base`.
+void read_security(const config::Node& node, const std::string& base, dds::SecurityProfile& sec) {
+  node.expect_only({"enabled", "pki_dir", "identity", "ca", "identity_cert", "identity_key", "permissions_ca",
+                    "governance", "permissions"});
+  sec.enabled = node.get<bool>("enabled", true);
+  sec.dir = absolute(node.get<std::string>("pki_dir", ""), base);
+  sec.identity = node.get<std::string>("identity", "");
+  sec.ca = absolute(node.get<std::string>("ca", ""), base);
+  sec.identity_cert = absolute(node.get<std::string>("identity_cert", ""), base);
+  sec.identity_key = absolute(node.get<std::string>("identity_key", ""), base);
+  sec.permissions_ca = absolute(node.get<std::string>("permissions_ca", ""), base);
+  sec.governance = absolute(node.get<std::string>("governance", ""), base);
+  sec.permissions = absolute(node.get<std::string>("permissions", ""), base);
+  if (sec.enabled && sec.dir.empty() && (sec.ca.empty() || sec.identity_cert.empty() || sec.identity_key.empty() ||
+                                         sec.permissions_ca.empty() || sec.governance.empty() ||
+                                         sec.permissions.empty()))
+    node.fail("security needs pki_dir, or every one of ca, identity_cert, identity_key, permissions_ca, governance, "
+              "permissions");
 }
 }  // namespace
 
@@ -54,7 +96,8 @@ Experiment load_experiment(const CommonOptions& o) {
     e.domain = exp.get<int>("domain", 0);
     if (e.domain < 0 || e.domain > 232) exp["domain"].fail("a DDS domain id is 0..232");
     if (auto d = root.find("dds")) {
-      d->expect_only({"vendor", "network", "interface", "peers"});
+      d->expect_only({"vendor", "network", "interface", "peers", "security"});
+      if (auto sec = d->find("security")) read_security(*sec, folder_of(o.config_path), e.network.security);
       if (auto v = d->find("vendor")) {
         try {
           e.vendor = dds::parse_vendor(v->as<std::string>());
@@ -80,6 +123,11 @@ Experiment load_experiment(const CommonOptions& o) {
   if (!o.network.empty()) e.network.kind = dds::parse_network_kind(o.network);
   if (!o.interface.empty()) e.network.interface = o.interface;
   if (!o.peers.empty()) e.network.peers = split_commas(o.peers);
+  // Security: a PKI folder from the environment or command line replaces the file's.
+  dds::apply_security_environment(e.network.security);
+  if (!o.security_dir.empty()) e.network.security.use_dir(o.security_dir);
+  if (!o.identity.empty()) e.network.security.identity = o.identity;
+  e.network.security.dir = absolute(e.network.security.dir, current_dir());
   if (o.domain >= 0) e.domain = o.domain;
   if (o.steps >= 0) e.steps = static_cast<uint64_t>(o.steps);
   if (o.seed >= 0) e.seed = static_cast<uint64_t>(o.seed);

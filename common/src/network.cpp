@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <sstream>
+#include <sys/stat.h>
 #include <stdexcept>
 
 namespace lpz::dds {
@@ -69,7 +70,72 @@ std::vector<std::string> split_list(const std::string& s) {
   }
   return out;
 }
+
+bool is_file(const std::string& path) {
+  struct stat st{};
+  return stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+bool is_dir(const std::string& path) {
+  struct stat st{};
+  return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
 }  // namespace
+
+// The layout scripts/lpz_pki.sh writes; keep the two in step (docs/security.md).
+SecurityProfile SecurityProfile::resolved(const std::string& participant_name, Vendor vendor) const {
+  SecurityProfile r = *this;
+  if (!enabled) return r;
+  if (!dir.empty()) {
+    if (!is_dir(dir))
+      throw std::invalid_argument("security: PKI folder '" + dir +
+                                  "' does not exist (make one with scripts/lpz_pki.sh init)");
+    if (r.identity.empty()) r.identity = participant_name;
+    const std::string id_dir = dir + "/identities/" + r.identity;
+    if (!is_dir(id_dir))
+      throw std::invalid_argument("security: no identity '" + r.identity + "' in " + dir +
+                                  " (make it with scripts/lpz_pki.sh identity " + dir + " " + r.identity +
+                                  ", or choose one with --identity / LPZ_IDENTITY)");
+    auto fill = [](std::string& field, const std::string& path) {
+      if (field.empty()) field = path;
+    };
+    fill(r.ca, dir + "/ca.cert.pem");
+    fill(r.permissions_ca, dir + "/ca.cert.pem");
+    fill(r.governance, dir + "/governance.p7s");
+    // One certificate per vendor, same key: their subjects are chosen so that
+    // a Cyclone participant always starts the handshake with a Fast DDS one.
+    fill(r.identity_cert, id_dir + "/cert." + to_string(vendor) + ".pem");
+    fill(r.identity_key, id_dir + "/key.pem");
+    fill(r.permissions, id_dir + "/permissions.p7s");
+  }
+  const std::pair<const char*, const std::string*> files[] = {
+      {"ca", &r.ca},
+      {"identity_cert", &r.identity_cert},
+      {"identity_key", &r.identity_key},
+      {"permissions_ca", &r.permissions_ca},
+      {"governance", &r.governance},
+      {"permissions", &r.permissions}};
+  for (const auto& [key, path] : files) {
+    if (path->empty())
+      throw std::invalid_argument(std::string("security: '") + key + "' is not set (give every file, or pki_dir)");
+    if (path->front() != '/')
+      throw std::invalid_argument(std::string("security: '") + key + "' must be an absolute path: '" + *path + "'");
+    if (!is_file(*path)) throw std::invalid_argument(std::string("security: ") + key + " file '" + *path + "' does not exist");
+  }
+  return r;
+}
+
+std::string SecurityProfile::describe() const {
+  if (!enabled) return "unsecured";
+  std::string s = "secured";
+  if (!identity.empty()) s += " as '" + identity + "'";
+  if (!dir.empty()) s += " (PKI " + dir + ")";
+  return s;
+}
+
+void apply_security_environment(SecurityProfile& security) {
+  if (const char* env = std::getenv("LPZ_SECURITY_DIR"); env && *env) security.use_dir(env);
+  if (const char* env = std::getenv("LPZ_IDENTITY"); env && *env) security.identity = env;
+}
 
 void NetworkProfile::validate_and_resolve() {
   if (kind == Kind::local) return;
@@ -89,10 +155,11 @@ void NetworkProfile::validate_and_resolve() {
 }
 
 std::string NetworkProfile::describe() const {
-  if (kind == Kind::local) return "network local (loopback only)";
+  const std::string sec = security.enabled ? ", " + security.describe() : "";
+  if (kind == Kind::local) return "network local (loopback only)" + sec;
   std::string s = "network hosts on " + interface + " (" + interface_address + "), peers";
   for (const auto& p : peers) s += " " + p;
-  return s;
+  return s + sec;
 }
 
 void apply_network_environment(NetworkProfile& profile) {

@@ -1,6 +1,7 @@
 // What every process reads from an experiment file and its command line:
-// name, seed, steps, DDS vendor, domain, network profile. Precedence:
-// command line > environment (LPZ_DDS_VENDOR, LPZ_NETWORK...) > YAML > default.
+// name, seed, steps, DDS vendor, domain, network profile (with DDS Security,
+// docs/security.md). Precedence: command line > environment (LPZ_DDS_VENDOR,
+// LPZ_NETWORK..., LPZ_SECURITY_DIR, LPZ_IDENTITY) > YAML > default.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +25,8 @@ struct CommonOptions {
   std::string network;      // --network local|hosts
   std::string interface;    // --interface
   std::string peers;        // --peers a,b,c
+  std::string security_dir; // --security-dir: PKI folder (turns DDS Security on)
+  std::string identity;     // --identity: this process's identity in that folder
   long long steps = -1;     // --steps
   long long seed = -1;      // --seed
   std::string log_level = "info";

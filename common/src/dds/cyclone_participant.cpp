@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include <spdlog/spdlog.h>
+
 #include "dds/fields.hpp"
 #include "lpz/dds/participant.hpp"
 
@@ -348,17 +350,48 @@ class CycloneReader final : public detail::AnyReader {
   dds_entity_t reader_ = 0;
 };
 
+// DDS Security as participant QoS properties: Cyclone loads its plugin
+// libraries by name; files are passed as file: URIs of absolute paths.
+void add_security(dds_qos_t* qos, const SecurityProfile& sec) {
+  if (!sec.enabled) return;
+  const std::pair<const char*, const char*> plugins[] = {
+      {"auth", "authentication"}, {"access", "access_control"}, {"crypto", "crypto"}};
+  for (const auto& [key, what] : plugins) {
+    const std::string base = std::string("dds.sec.") + key + ".library.";
+    const std::string lib = std::string("dds_security_") + (std::string(key) == "access" ? "ac" : key);
+    dds_qset_prop(qos, (base + "path").c_str(), lib.c_str());
+    dds_qset_prop(qos, (base + "init").c_str(), (std::string("init_") + what).c_str());
+    dds_qset_prop(qos, (base + "finalize").c_str(), (std::string("finalize_") + what).c_str());
+  }
+  auto file = [](const std::string& path) { return "file:" + path; };
+  dds_qset_prop(qos, "dds.sec.auth.identity_ca", file(sec.ca).c_str());
+  dds_qset_prop(qos, "dds.sec.auth.identity_certificate", file(sec.identity_cert).c_str());
+  dds_qset_prop(qos, "dds.sec.auth.private_key", file(sec.identity_key).c_str());
+  dds_qset_prop(qos, "dds.sec.access.permissions_ca", file(sec.permissions_ca).c_str());
+  dds_qset_prop(qos, "dds.sec.access.governance", file(sec.governance).c_str());
+  dds_qset_prop(qos, "dds.sec.access.permissions", file(sec.permissions).c_str());
+}
+
 class CycloneParticipant final : public Participant {
  public:
-  CycloneParticipant(int domain, const NetworkProfile& net, const std::string&)
+  CycloneParticipant(int domain, const NetworkProfile& net, const std::string& name)
       : Participant(domain), ctx_(std::make_shared<CycloneContext>()) {
+    const SecurityProfile security = net.security.resolved(name, Vendor::cyclone);  // throws before anything is opened
     DomainRegistry::instance().acquire(domain, net);
     ctx_->domain = domain;
-    ctx_->participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+    dds_qos_t* qos = dds_create_qos();
+    add_security(qos, security);
+    ctx_->participant = dds_create_participant(static_cast<dds_domainid_t>(domain), qos, nullptr);
+    dds_delete_qos(qos);
     if (ctx_->participant < 0)
       throw std::runtime_error(cyclone_error("cannot create a participant in domain " + std::to_string(domain) +
-                                                 " (" + net.describe() + ")",
+                                                 " (" + net.describe() + ")" +
+                                                 (security.enabled ? " (check the security files: certificate "
+                                                                     "signed by the CA, key matching it, governance "
+                                                                     "and permissions signed and valid now)"
+                                                                   : ""),
                                              ctx_->participant));
+    if (security.enabled) spdlog::info("DDS Security on: identity '{}' ({})", security.identity, security.identity_cert);
   }
 
   Vendor vendor() const override { return Vendor::cyclone; }

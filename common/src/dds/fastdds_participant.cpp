@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include <spdlog/spdlog.h>
+
 #include "dds/fields.hpp"
 #include "lpz/dds/participant.hpp"
 #include "lpz_fastdds/lpzdds.h"
@@ -142,6 +144,23 @@ frtps::rtps::Locator_t udp_locator(const std::string& address) {
   return loc;
 }
 
+// DDS Security through the builtin plugins (names per Fast DDS 2.9 docs);
+// files are passed as file:// URIs of absolute paths.
+void add_security(fdds::DomainParticipantQos& q, const SecurityProfile& sec) {
+  if (!sec.enabled) return;
+  auto& props = q.properties().properties();
+  auto file = [](const std::string& path) { return "file://" + path; };
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(sec.ca));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(sec.identity_cert));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(sec.identity_key));
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(sec.permissions_ca));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(sec.governance));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(sec.permissions));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 fdds::DomainParticipantQos participant_qos(const NetworkProfile& net, const std::string& name) {
   fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
   q.name(name);
@@ -170,6 +189,7 @@ fdds::DomainParticipantQos participant_qos(const NetworkProfile& net, const std:
     q.wire_protocol().default_unicast_locator_list.push_back(udp_locator(net.interface_address));
     for (const auto& peer : net.peers) builtin.initialPeersList.push_back(udp_locator(peer));
   }
+  add_security(q, net.security.resolved(name, Vendor::fastdds));
   return q;
 }
 
@@ -181,6 +201,7 @@ struct FastContext {
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
+  bool secured = false;  // for the hint when access control refuses an endpoint
   std::mutex mutex;  // guards topics
   std::map<std::string, fdds::Topic*> topics;
 
@@ -210,7 +231,10 @@ class FastWriter final : public detail::AnyWriter {
  public:
   FastWriter(std::shared_ptr<FastContext> ctx, fdds::Topic* topic, const Qos& qos) : ctx_(std::move(ctx)) {
     writer_ = ctx_->publisher->create_datawriter(topic, writer_qos(qos));
-    if (!writer_) throw std::runtime_error("Fast DDS: cannot create a writer on '" + topic->get_name() + "'");
+    if (!writer_)
+      throw std::runtime_error("Fast DDS: cannot create a writer on '" + topic->get_name() + "'" +
+                               (ctx_->secured ? " (security: this identity's permissions may not allow publishing it)"
+                                              : ""));
   }
   ~FastWriter() override { ctx_->publisher->delete_datawriter(writer_); }
 
@@ -243,7 +267,10 @@ class FastReader final : public detail::AnyReader, private fdds::DataReaderListe
     fdds::StatusMask mask = fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed()
                             << fdds::StatusMask::subscription_matched();
     reader_ = ctx_->subscriber->create_datareader(topic, reader_qos(qos), this, mask);
-    if (!reader_) throw std::runtime_error("Fast DDS: cannot create a reader on '" + topic->get_name() + "'");
+    if (!reader_)
+      throw std::runtime_error("Fast DDS: cannot create a reader on '" + topic->get_name() + "'" +
+                               (ctx_->secured ? " (security: this identity's permissions may not allow reading it)"
+                                              : ""));
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);
@@ -297,7 +324,16 @@ class FastParticipant final : public Participant {
                                                     participant_qos(net, name));
     if (!ctx_->participant)
       throw std::runtime_error("Fast DDS: cannot create a participant in domain " + std::to_string(domain) +
-                               " (" + net.describe() + ")");
+                               " (" + net.describe() + ")" +
+                               (net.security.enabled ? ": check the security files (certificate signed by the CA, "
+                                                       "key matching it, governance and permissions signed and "
+                                                       "valid now); Fast DDS logs the reason above"
+                                                     : ""));
+    ctx_->secured = net.security.enabled;
+    if (ctx_->secured) {
+      const SecurityProfile security = net.security.resolved(name, Vendor::fastdds);
+      spdlog::info("DDS Security on: identity '{}' ({})", security.identity, security.identity_cert);
+    }
     ctx_->publisher = ctx_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     ctx_->subscriber = ctx_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (!ctx_->publisher || !ctx_->subscriber) throw std::runtime_error("Fast DDS: cannot create publisher/subscriber");
