@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -48,13 +49,23 @@ void Agent::publish_event(const std::string& kind, const std::string& text) {
 RobotDescription Agent::find_robot(const std::atomic<bool>& stop) {
   const auto deadline = Clock::now() + config_.attach_timeout;
   std::vector<RobotDescription> seen;
+  std::map<std::string, std::string> driver;  // robot id -> its agent, "" when free
+  std::optional<RobotDescription> driven_match;  // a copy: `seen` grows and moves
+  auto settle = Clock::now() + 300ms;  // without an id: see the drive states before choosing
   while (!stop && Clock::now() < deadline) {
     robots_.take(seen);
+    for (const auto& d : drive_.take()) driver[d.robot_id] = d.agent_id;
     for (const auto& d : seen) {
       if (!config_.robot_id.empty() && d.robot_id != config_.robot_id) continue;
       if (!config_.robot_kind.empty() && d.kind != config_.robot_kind) continue;
-      return d;
+      if (refused_robots_.count(d.robot_id)) continue;
+      if (!config_.robot_id.empty()) return d;
+      // By kind or any: the first free robot (a driven one only to take over, or to be told why not).
+      const auto it = driver.find(d.robot_id);
+      if (it != driver.end() && (it->second.empty() || it->second == config_.id)) return d;
+      if (!driven_match && it != driver.end()) driven_match = d;
     }
+    if (driven_match && Clock::now() > settle) return *driven_match;
     signal_->wait(100ms);
   }
   std::string names;
@@ -208,6 +219,20 @@ void Agent::answer(const SensorFrame& frame) {
 void Agent::run(const std::atomic<bool>& stop) {
   robot_ = find_robot(stop);
   if (stop) return;
+  // By kind or any: two agents may choose the same free robot at once; the one
+  // refused tries the next free one.
+  while (config_.robot_id.empty() && !config_.take_over) {
+    try {
+      attach(robot_, stop);
+      break;
+    } catch (const AgentError& e) {
+      spdlog::info("{}; trying another robot", e.what());
+      refused_robots_.insert(robot_.robot_id);
+      robot_ = find_robot(stop);
+      if (stop) return;
+    }
+  }
+  const bool attached_already = config_.robot_id.empty() && !config_.take_over;
   core_->init(static_cast<int>(robot_.sensor_names.size()), static_cast<int>(robot_.motor_names.size()));
   x_.setZero(static_cast<Eigen::Index>(robot_.sensor_names.size()));
   y_.setZero(static_cast<Eigen::Index>(robot_.motor_names.size()));
@@ -235,7 +260,7 @@ void Agent::run(const std::atomic<bool>& stop) {
   params_ = std::make_unique<ParameterServer>(participant_, config_.id, std::move(handlers), signal_);
   status_.set_robot(robot_.robot_id);
 
-  attach(robot_, stop);
+  if (!attached_already) attach(robot_, stop);
   wait_for_readers(stop);
   status_.set_state(NodeState::running);
 

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <set>
 #include <string>
 
 #include "lpz/ctrl/agent_core.hpp"
@@ -78,6 +79,7 @@ class Agent {
   std::unique_ptr<ParameterServer> params_;
   double last_sim_time_ = 0;
   std::string sim_incarnation_;  // host:pid of the robot's server
+  std::set<std::string> refused_robots_;  // attaching by kind or any: robots that said no
 };
 
 }  // namespace lpz::agent

@@ -120,7 +120,9 @@ std::vector<Parameter> SimServer::parameters() const {
   return {Parameter{"realtime_factor", config_.realtime_factor, 0, 1e6,
                     "1 = wall clock, k = k times faster, 0 = as fast as possible"},
           Parameter{"motor_timeout", config_.motor_timeout, 0.01, 3600,
-                    "lockstep: seconds to wait for motors before stepping on"}};
+                    "lockstep: seconds to wait for motors before stepping on"},
+          Parameter{"control_interval", static_cast<double>(worlds_.front()->params().control_interval), 1, 100,
+                    "physics steps per control step (whole numbers)"}};
 }
 
 void SimServer::set_parameter(const std::string& name, double value) {
@@ -133,12 +135,21 @@ void SimServer::set_parameter(const std::string& name, double value) {
       config_.realtime_factor = value;
       pace_origin_ = Clock::now();
       pace_origin_step_ = step_;
+    } else if (name == "control_interval") {
+      if (value != std::floor(value)) throw std::out_of_range("control_interval must be a whole number");
+      for (auto& w : worlds_) w->set_control_interval(static_cast<int>(value));
+      for (auto& r : robots_) {
+        r->description.control_interval = static_cast<uint32_t>(value);
+        descriptions_.write(r->description);  // readers learn the new control period
+      }
+      pace_origin_ = Clock::now();
+      pace_origin_step_ = step_;
     } else {
       config_.motor_timeout = value;
     }
     return;
   }
-  throw std::invalid_argument("unknown parameter '" + name + "' (known: realtime_factor, motor_timeout)");
+  throw std::invalid_argument("unknown parameter '" + name + "' (known: realtime_factor, motor_timeout, control_interval)");
 }
 
 SimServer::~SimServer() = default;

@@ -63,6 +63,11 @@ void World::sensors(std::size_t robot, double* out, std::size_t n) const {
   r.sense(out);
 }
 
+void World::set_control_interval(int physics_steps) {
+  if (physics_steps < 1) throw std::out_of_range("control_interval must be >= 1");
+  params_.control_interval = physics_steps;
+}
+
 void World::step() {
   const double dt = params_.step_size;
   for (int k = 0; k < params_.control_interval; ++k) {

@@ -53,6 +53,8 @@ class World {
 
   const std::string& name() const { return name_; }
   const WorldParams& params() const { return params_; }
+  // Physics steps per control step from the next step on (a live parameter); >= 1.
+  void set_control_interval(int physics_steps);
   uint64_t seed() const { return seed_; }
   std::size_t robot_count() const { return infos_.size(); }
   const RobotInfo& robot_info(std::size_t i) const;
