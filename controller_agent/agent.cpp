@@ -76,7 +76,10 @@ RobotDescription Agent::find_robot(const std::atomic<bool>& stop) {
   throw AgentError("found no " + wanted + " on DDS domain " + std::to_string(participant_.domain()) + " within " +
                    std::to_string(config_.attach_timeout.count() / 1000) + " s (robots seen:" +
                    (names.empty() ? std::string(" none") : names) +
-                   "). Is the sim_server running with the same domain and network profile?");
+                   "). Is the sim_server running with the same domain and network profile" +
+                   (config_.secured ? std::string(", and does this agent's identity (--security-dir, --identity) "
+                                                         "come from the experiment's CA?")
+                                           : std::string("?")));
 }
 
 void Agent::request_attach() {

@@ -24,6 +24,7 @@ struct AgentConfig {
   bool take_over = false;  // hot swap: replace the robot's current driver
   int loggers = 0;         // loggers to wait for before answering the first frame
   bool exit_with_sim = true;
+  bool secured = false;     // DDS Security on: a missing robot may mean a refused identity
   std::chrono::milliseconds attach_timeout{30000};
 };
 

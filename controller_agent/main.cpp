@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
     lpz::validate_id(config.id, "agent id");
     if (!config.robot_id.empty()) lpz::validate_id(config.robot_id, "robot id");
     config.loggers = exp.loggers;
+    config.secured = exp.network.security.enabled;
     config.attach_timeout = std::chrono::milliseconds(static_cast<long long>(attach_timeout * 1000));
     lpz::setup_logging(config.id, options.log_level);
     spdlog::info("lpzdds {} ({}), {} with seed {}, {} domain {}, {}", lpz::version(), lpz::git_revision(),

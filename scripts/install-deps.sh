@@ -13,6 +13,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 util-linux procps tmux
   # plots and scripts
   gnuplot-nox python3 python3-matplotlib python3-numpy python3-yaml
+  # DDS Security: the lab's PKI (scripts/lpz_pki.sh)
+  openssl
   # the robot bridge: Atmega32 firmware and its emulator
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev
 )

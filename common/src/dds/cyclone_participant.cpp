@@ -173,7 +173,7 @@ std::string domain_config(const NetworkProfile& net) {
   // Unicast discovery only: nothing is sent to multicast groups on any interface.
   xml << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
       << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-      << "<MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>"
+      << "<MaxAutoParticipantIndex>99</MaxAutoParticipantIndex>"
       // Cyclone's automatic liveliness rides on its participant lease (10 s by
       // default): a Fast DDS reader would notice a killed Cyclone writer only
       // then. 0.8 s keeps that under a second in mixed setups too.
