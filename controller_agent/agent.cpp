@@ -11,16 +11,6 @@ namespace lpz::agent {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-NodeStatus make_status(const AgentConfig& config) {
-  NodeStatus s;
-  s.node_id = config.id;
-  s.role = NodeRole::agent;
-  s.state = NodeState::starting;
-  s.robot_id = config.robot_id;
-  return s;
-}
-}  // namespace
 
 Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<ctrl::AgentCore> core)
     : participant_(participant),
@@ -33,7 +23,7 @@ Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<
       attach_(participant.create_writer<AttachRequest>(topic::kAttach, qos::description())),
       internals_description_(participant.create_writer<InternalsDescription>(topic::kAgents, qos::description())),
       events_(participant.create_writer<Event>(topic::kEvents, qos::events())),
-      status_(participant, make_status(config_)) {
+      status_(participant, config_.id, NodeRole::agent, NodeState::starting) {
   core_->on_event = [this](const std::string& text) {
     spdlog::warn("{}", text);
     publish_event("controller", text);

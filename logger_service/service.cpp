@@ -10,15 +10,6 @@ namespace lpz::logger {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-NodeStatus make_status(const std::string& id) {
-  NodeStatus s;
-  s.node_id = id;
-  s.role = NodeRole::logger;
-  s.state = NodeState::running;
-  return s;
-}
-}  // namespace
 
 // One recorded stream of frames (a robot's sensors or motors, an agent's internals).
 struct LoggerService::Stream {
@@ -52,7 +43,7 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
       changes_(participant.create_reader<ParameterChange>(topic::kParameterChanges, qos::events(), signal_)),
       parameters_(participant.create_reader<ParameterState>(topic::kParameters, qos::description(), signal_)),
       drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description(), signal_)),
-      status_(participant, make_status(config_.id)) {}
+      status_(participant, config_.id, NodeRole::logger, NodeState::running) {}
 
 LoggerService::~LoggerService() = default;
 

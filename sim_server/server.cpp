@@ -11,15 +11,6 @@ namespace lpz::server {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-NodeStatus make_status(const std::string& id) {
-  NodeStatus s;
-  s.node_id = id;
-  s.role = NodeRole::sim;
-  s.state = NodeState::starting;
-  return s;
-}
-}  // namespace
 
 ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   ServerConfig c;
@@ -82,7 +73,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
       commands_(participant.create_reader<SimCommand>(topic::kSimCommands, qos::commands(), signal_)),
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
-      status_(participant, make_status(config_.id)) {
+      status_(participant, config_.id, NodeRole::sim, NodeState::starting) {
   for (auto& world : worlds_) {
     for (std::size_t i = 0; i < world->robot_count(); ++i) {
       const auto& info = world->robot_info(i);

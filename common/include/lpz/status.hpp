@@ -12,6 +12,8 @@ namespace lpz {
 class StatusPublisher {
  public:
   StatusPublisher(dds::Participant& participant, NodeStatus initial);
+  StatusPublisher(dds::Participant& participant, const std::string& node_id, NodeRole role, NodeState state)
+      : StatusPublisher(participant, initial_status(node_id, role, state)) {}
   void set_state(NodeState state);       // publishes now
   void set_detail(const std::string& detail);  // publishes now
   void set_robot(const std::string& robot_id);  // publishes now
@@ -20,6 +22,13 @@ class StatusPublisher {
   const NodeStatus& status() const { return status_; }
 
  private:
+  static NodeStatus initial_status(const std::string& node_id, NodeRole role, NodeState state) {
+    NodeStatus s;
+    s.node_id = node_id;
+    s.role = role;
+    s.state = state;
+    return s;
+  }
   void publish();
   dds::Writer<NodeStatus> writer_;
   NodeStatus status_;
