@@ -36,13 +36,17 @@ LOOPBACK_CYCLONE = ('<CycloneDDS><Domain id="any"><General><Interfaces><NetworkI
 
 def floor_rate(build, ping_dds, pong_dds, domain, count):
     exe = os.path.join(build, "common", "lpz_pingpong")
-    pong = subprocess.Popen([exe, "pong", "--dds", pong_dds, "--domain", str(domain)],
+    pong = subprocess.Popen([exe, "pong", "--dds", pong_dds, "--domain", str(domain), "--idle-timeout", "10"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         out = subprocess.run([exe, "ping", "--dds", ping_dds, "--domain", str(domain), "--count", str(count)],
                              capture_output=True, text=True, timeout=120).stdout
     finally:
-        pong.wait(timeout=30)
+        try:
+            pong.wait(timeout=15)
+        except subprocess.TimeoutExpired:  # its quit frame got lost: do not let it linger
+            pong.kill()
+            pong.wait()
     m = re.search(r"= ([\d.]+) per s, median rtt ([\d.]+) us", out)
     if not m:
         raise SystemExit(f"bench_loop: ping-pong failed: {out}")

@@ -80,11 +80,16 @@ def loop(build, path, agent_ids, vendor):
 
 
 def floor(build, vendor, domain, count=3000):
-    pong = subprocess.Popen([exe(build, "common", "lpz_pingpong"), "pong", "--dds", vendor, "--domain", str(domain)],
+    pong = subprocess.Popen([exe(build, "common", "lpz_pingpong"), "pong", "--dds", vendor, "--domain", str(domain),
+                             "--idle-timeout", "10"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     out = subprocess.run([exe(build, "common", "lpz_pingpong"), "ping", "--dds", vendor, "--domain", str(domain),
                           "--count", str(count)], capture_output=True, text=True, timeout=120).stdout
-    pong.wait(timeout=30)
+    try:
+        pong.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        pong.kill()
+        pong.wait()
     return float(re.search(r"= ([\d.]+) per s", out).group(1)) * DT
 
 

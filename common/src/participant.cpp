@@ -9,7 +9,7 @@ namespace lpz::dds {
 std::chrono::microseconds Signal::default_spin() {
   static const std::chrono::microseconds spin = [] {
     const char* env = std::getenv("LPZ_SPIN_US");
-    return std::chrono::microseconds(env && *env ? std::max(0L, std::strtol(env, nullptr, 10)) : 200L);
+    return std::chrono::microseconds(env && *env ? std::max(0L, std::strtol(env, nullptr, 10)) : 0L);
   }();
   return spin;
 }

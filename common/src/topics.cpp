@@ -69,11 +69,12 @@ dds::Qos description() { return dds::Qos{}.reliable().transient_local().keep_las
 // frames it missed. Readers keep everything until taken, so a logger that
 // stalls for a moment (a commit, a new table) loses nothing.
 // The history also bounds how long a reader may stall before a lost packet
-// can no longer be repaired: about 8 MiB per writer, 256..4096 frames
-// (small frames: 0.4 s at 10 kHz).
+// can no longer be repaired: about 2 MiB per writer, 256..1024 frames (small
+// frames: 0.1 s at 10 kHz). Deeper costs Cyclone time on every write: 4096
+// frames made the lockstep loop 35 % slower (measured).
 dds::Qos frames(std::size_t values_per_frame) {
   const std::size_t bytes = values_per_frame * sizeof(double) + 64;
-  const auto depth = static_cast<int32_t>(std::clamp<std::size_t>((8u << 20) / bytes, 256, 4096));
+  const auto depth = static_cast<int32_t>(std::clamp<std::size_t>((2u << 20) / bytes, 256, 1024));
   return dds::Qos{}.reliable().transient_local().keep_last(depth);
 }
 dds::Qos frame_reader() { return dds::Qos{}.reliable().transient_local().keep_all(); }

@@ -70,12 +70,13 @@ class Signal {
  public:
   void notify();
   // Waits until notify() was called since the last wait returned true, or
-  // until the timeout. Returns true if notified. Spins first while recent
-  // waits were short (adaptive, like an adaptive mutex): waking a sleeping
-  // thread costs tens of microseconds on a VM, as much as a lockstep round
-  // trip; a node that waits long (an agent among fifty) does not spin at all.
+  // until the timeout. Returns true if notified. Optionally spins first while
+  // recent waits were short (adaptive, like an adaptive mutex): on an idle
+  // many-core host that saves the wake-up of a sleeping thread; on two busy
+  // cores it steals time from the middleware's receive threads and halved the
+  // lockstep loop's rate (measured), hence off by default.
   bool wait(std::chrono::nanoseconds timeout);
-  // The most wait() ever spins; default LPZ_SPIN_US or 200 us; 0: never spin.
+  // The most wait() ever spins; default LPZ_SPIN_US, else 0 (never spin).
   void set_spin(std::chrono::microseconds spin) { spin_ = spin; }
 
  private:
