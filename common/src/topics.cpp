@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace lpz {
@@ -69,12 +70,19 @@ dds::Qos description() { return dds::Qos{}.reliable().transient_local().keep_las
 // frames it missed. Readers keep everything until taken, so a logger that
 // stalls for a moment (a commit, a new table) loses nothing.
 // The history also bounds how long a reader may stall before a lost packet
-// can no longer be repaired: about 2 MiB per writer, 256..1024 frames (small
-// frames: 0.1 s at 10 kHz). Deeper costs Cyclone time on every write: 4096
-// frames made the lockstep loop 35 % slower (measured).
+// can no longer be repaired: about 8 MiB per writer, 256..LPZ_FRAME_HISTORY
+// frames (default 4096: small frames 0.4 s at 10 kHz). Depth costs Cyclone
+// time on every write (1024 made the lockstep loop a third faster), but with
+// 1024 a logger sharing two busy cores with another run lost frames: losing
+// nothing comes first.
 dds::Qos frames(std::size_t values_per_frame) {
+  static const std::size_t max_depth = [] {
+    const char* env = std::getenv("LPZ_FRAME_HISTORY");
+    const long v = env && *env ? std::strtol(env, nullptr, 10) : 4096;
+    return static_cast<std::size_t>(std::max(256L, v));
+  }();
   const std::size_t bytes = values_per_frame * sizeof(double) + 64;
-  const auto depth = static_cast<int32_t>(std::clamp<std::size_t>((2u << 20) / bytes, 256, 1024));
+  const auto depth = static_cast<int32_t>(std::clamp<std::size_t>((8u << 20) / bytes, 256, max_depth));
   return dds::Qos{}.reliable().transient_local().keep_last(depth);
 }
 dds::Qos frame_reader() { return dds::Qos{}.reliable().transient_local().keep_all(); }

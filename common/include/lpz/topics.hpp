@@ -203,7 +203,7 @@ std::string internals(std::string_view agent_id);  // "lpz/agent/<id>/internals"
 // The QoS each topic uses, in one place so every process agrees.
 namespace qos {
 dds::Qos description();  // reliable, transient local, keep last 1 per instance
-dds::Qos frames(std::size_t values_per_frame = 16);  // writers: reliable, transient local, keep last 256..1024
+dds::Qos frames(std::size_t values_per_frame = 16);  // writers: reliable, transient local, keep last 256..4096 (LPZ_FRAME_HISTORY)
 dds::Qos frame_reader();  // readers: reliable, transient local, keep all
 dds::Qos status();       // reliable, transient local, keep last 1, liveliness
 dds::Qos commands();     // reliable, volatile, keep all
