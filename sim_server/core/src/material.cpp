@@ -49,7 +49,7 @@ Material parse_material(const lpz::config::Node& node) {
   m.hardness = node.get<double>("hardness", m.hardness);
   m.elasticity = node.get<double>("elasticity", m.elasticity);
   if (m.roughness < 0) node["roughness"].fail("must be >= 0");
-  if (m.slip < 0) node["slip"].fail("must be >= 0");
+  if (!(m.slip >= 0)) node["slip"].fail("must be >= 0");  // also rejects NaN
   if (m.hardness <= 0) node["hardness"].fail("must be > 0");
   if (m.elasticity < 0 || m.elasticity > 1) node["elasticity"].fail("must be in [0, 1]");
   if (auto an = node.find("anisotropic")) {

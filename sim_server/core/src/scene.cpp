@@ -2,6 +2,8 @@
 
 #include <BulletCollision/CollisionDispatch/btManifoldResult.h>
 
+#include "lpz/sim/slip_solver.hpp"
+
 namespace lpz::sim {
 namespace {
 
@@ -20,6 +22,10 @@ btScalar combined_stiffness(const btCollisionObject* a, const btCollisionObject*
 }
 btScalar combined_damping(const btCollisionObject* a, const btCollisionObject* b) {
   return combine(Scene::material_of(a), Scene::material_of(b)).damping;
+}
+// Bullet has no slip hook: the solver asks for it per contact pair (slip_solver.hpp).
+double combined_slip(const btCollisionObject* a, const btCollisionObject* b) {
+  return combine(Scene::material_of(a), Scene::material_of(b)).slip;
 }
 
 void install_material_combiners() {
@@ -42,7 +48,7 @@ Scene::Scene(const WorldParams& params) : params_(params) {
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
-  solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
+  solver_ = std::make_unique<SlipSolver>(combined_slip);
   world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
                                                      collision_config_.get());
   world_->setGravity(vec(0, 0, params.gravity));

@@ -50,7 +50,13 @@ robots: [{id: r, kind: FourWheeled, position: [1, 0]}]
   EXPECT_GT(x[4], 0.9) << "front IR at the wall";
   EXPECT_GT(x[5], 0.9);
   EXPECT_EQ(x[8], 0.0) << "nothing behind";
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(std::abs(x[i]), 0.1) << "stalled wheels";
+  EXPECT_LT(std::abs(w->robot_state(0).linear_velocity[0]), 0.01) << "stopped (it drove at 0.75 m/s)";
+  // The wheels push on with their full 3 N m (18 N on 1/6 m). With plastic's slip (0.01 + 0.01)
+  // a stalled rear wheel creeps at s F = 0.36 m/s, read as 0.36 / (1/6) / 15 rad/s = 0.144
+  // (slip_test.cpp). The front wheels, unloaded as the robot leans back against the wall
+  // (traction at the floor, reaction at the bumper), spin freely.
+  EXPECT_NEAR(x[2], 0.144, 0.01) << "rear left wheel creeps";
+  EXPECT_NEAR(x[3], 0.144, 0.01) << "rear right wheel creeps";
   EXPECT_NEAR(w->robot_state(0).orientation[3], 1.0, 0.01) << "it does not climb the wall";
 }
 

@@ -11,7 +11,7 @@ namespace lpz::sim {
 
 struct Material {
   double roughness = 0.8;   // friction factor; a pair gets mu = r1 * r2
-  double slip = 0.01;       // force-dependent slip; a pair gets s1 + s2 (recorded, see docs)
+  double slip = 0.01;       // force-dependent slip [m/(N s)]; a pair gets s1 + s2 (slip_solver.hpp)
   double hardness = 40;     // spring constant factor; a pair gets kp = 100 * h1 h2 / (h1 + h2)
   double elasticity = 0.5;  // 0 = dead, 1 = fully elastic
   // Per-direction friction factors in the body frame (snake skin); 1,1,1 = isotropic.
