@@ -51,9 +51,9 @@ class ProcessSet:
 
     def _spawn(self, name, argv, domain):
         log = open(os.path.join(self.work_dir, name + ".log"), "w")
-        # Own session: killed as a group. The domain's lock fd is inherited (see domains.py).
+        # Own session: killed as a group. The domain's lock fds are inherited (see domains.py).
         proc = subprocess.Popen(argv, cwd=self.work_dir, stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True, pass_fds=(domain.fd,))
+                                start_new_session=True, pass_fds=domain.fds)
         log.close()
         return proc
 
