@@ -57,7 +57,10 @@ def _clock(seconds):
 
 class Scheduler:
     def __init__(self, sweep, out_dir, build_dir, jobs=None, rerun_failed=False, shard=None, vendor=None,
-                 mode=None, stream=sys.stderr):
+                 mode=None, stream=sys.stderr, runs=None, table=True, scratch=None):
+        """runs, table, scratch: for a Slurm task (slurm.py), which runs a few runs of the sweep
+        (runs), writes no results table (table=False: the tasks run at the same time, the table is
+        assembled when the array ends) and keeps its batches' scratch apart from other tasks'."""
         self.sweep = sweep
         self.out_dir = out_dir
         self.exe = launch.binaries(build_dir)
@@ -65,8 +68,9 @@ class Scheduler:
         self.mode = mode or sweep.mode
         self.batch_size = sweep.batch_size if jobs is None else min(sweep.batch_size, jobs)
         self.vendor = vendor
-        self.runs = spec.shard(sweep.runs, shard) if shard else list(sweep.runs)
-        self.table = os.path.join(out_dir, results_name(shard))
+        self.runs = list(runs) if runs is not None else spec.shard(sweep.runs, shard) if shard else list(sweep.runs)
+        self.table = os.path.join(out_dir, results_name(shard)) if table else None
+        self.scratch = scratch or os.path.join(out_dir, "batches")
         self.rerun_failed = rerun_failed
         self.stream = stream
         self.records = {}      # run id -> status record (finished runs)
@@ -91,7 +95,7 @@ class Scheduler:
                 continue
             self._clean(self.run_dir(run))
             pending.append(run)
-        batches = os.path.join(self.out_dir, "batches")
+        batches = self.scratch
         if os.path.isdir(batches):  # scratch of an interrupted sweep
             for name in os.listdir(batches):
                 self._clean(os.path.join(batches, name), keep=False)
@@ -152,7 +156,7 @@ class Scheduler:
         progress.show(*self._counts(), 0, 0, force=True)
         self.write_table()
         try:
-            os.rmdir(os.path.join(self.out_dir, "batches"))  # only if empty: scratch of the batches
+            os.rmdir(self.scratch)  # only if empty: scratch of the batches
         except OSError:
             pass
         return self.records
@@ -170,7 +174,7 @@ class Scheduler:
         if unit.domain is None:
             return False  # every domain id is taken: wait for a unit to end
         if unit.batched:
-            unit.work_dir = os.path.join(self.out_dir, "batches", unit.runs[0].run_id)
+            unit.work_dir = os.path.join(self.scratch, unit.runs[0].run_id)
             os.makedirs(unit.work_dir, exist_ok=True)
             configs = [build.run_config(r, self.sweep.base_dir) for r in unit.runs]
             config, unit.renames = build.batch_config(f"{self.sweep.name}_batch", configs)
@@ -264,6 +268,8 @@ class Scheduler:
         return results.status_record(run, True, wall, "", values), False
 
     def write_table(self):
+        if self.table is None:
+            return
         records = [self.records[r.run_id] for r in self.runs if r.run_id in self.records]
         results.write_table(self.table, records, list(self.sweep.grid), self.metric_columns)
 
