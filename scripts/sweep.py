@@ -7,10 +7,17 @@
     scripts/sweep.py plot results.csv --x PATH --y METRIC -o summary.png
     scripts/sweep.py bench [--runs 1 2 4 8] [--steps N]        # separate vs batch, simulated s per wall s
 
+On a Slurm cluster (docs/sweeps.md): the same file as one job array, resources from its slurm: section
+
+    scripts/sweep.py run SWEEP.yaml --backend slurm [--throttle K] [--dry-run] [--wait] [--out SHARED_DIR]
+    scripts/sweep.py status SHARED_DIR      # asks Slurm; assembles results.csv
+    scripts/sweep.py cancel SHARED_DIR
+
 Every run gets its own folder runs/<sweep>/<run-id>/ (config.yaml, run.sqlite, process logs,
 status.json) and its own DDS domain; results.csv has one row per run. Started again, a sweep
 skips finished runs, reruns unfinished ones and reports failed ones (--rerun-failed reruns them).
-Exit status: 0 all runs ok, 1 some run failed, 2 a bad sweep file or command line.
+Exit status: 0 all runs ok, 1 some run failed, 2 a bad sweep file or command line,
+3 Slurm refused or is not reachable.
 """
 
 import argparse
@@ -19,15 +26,28 @@ import signal
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from lpzsweep import bench, results, scheduler, spec, summary  # noqa: E402
+from lpzsweep import bench, results, scheduler, slurm, slurmspec, spec  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_BUILD = os.environ.get("LPZ_BUILD_DIR", os.path.join(ROOT, "build"))
 
 
+SLURM_OPTIONS = ("partition", "cpus_per_task", "mem", "time", "runs_per_task", "throttle")
+
+
 def cmd_run(args):
     sweep = spec.load(args.sweep, jobs=args.jobs)
-    out = args.out or os.path.join("runs", sweep.name)
+    # absolute: the processes of a run start in its folder, and read their config from there
+    out = os.path.abspath(args.out or os.path.join("runs", sweep.name))
+    if args.backend == "slurm":
+        return cmd_submit(args, sweep, out)
+    given = [o for o in SLURM_OPTIONS + ("dry_run", "wait") if getattr(args, o) not in (None, False)]
+    if given:
+        raise spec.SweepError("command line", "--" + given[0].replace("_", "-"), "is for --backend slurm")
+    busy = slurm.active_jobs(out)
+    if busy:  # the local scheduler would clean the run folders the Slurm tasks work in
+        raise slurm.SlurmError(f"Slurm job {', '.join(busy)} of this sweep still runs in {out}: "
+                               f"`sweep.py cancel {out}` first, or wait")
     sched = scheduler.Scheduler(sweep, out, args.build, jobs=args.jobs, rerun_failed=args.rerun_failed,
                                 shard=args.shard, vendor=args.dds, mode=args.mode)
     signal.signal(signal.SIGTERM, _interrupt)  # unwinds: the running process sets are killed
@@ -45,6 +65,74 @@ def cmd_run(args):
     return 1 if failed else 0
 
 
+def cmd_submit(args, sweep, out):
+    """The sweep as a Slurm job array: the missing runs only (resume)."""
+    if args.shard or args.jobs:
+        raise spec.SweepError("command line", "--shard" if args.shard else "--jobs",
+                              "is for the local backend; Slurm runs --throttle tasks at a time")
+
+    def fail(key, message):
+        raise spec.SweepError("command line", key, message)
+    res = slurmspec.override(sweep.slurm, fail, **{o: getattr(args, o) for o in SLURM_OPTIONS})
+    options = {"mode": args.mode, "vendor": args.dds, "rerun_failed": args.rerun_failed}
+    build = os.path.abspath(args.build)
+    if not args.dry_run:
+        scheduler.launch.binaries(build)  # the executables exist (on the shared path) before anything is queued
+    sub = slurm.submit(sweep, out, build, res, options, dry_run=args.dry_run)
+    if args.dry_run:
+        return 0
+    if sub is None:
+        by_state, _ = slurm.assemble(sweep, out)
+        ok = len(by_state.get("ok", []))
+        print(f"sweep {sweep.name}: nothing to submit: {ok} ok, {len(sweep.runs) - ok} failed of {len(sweep.runs)} "
+              f"runs; results: {os.path.join(out, 'results.csv')}")
+        return 0 if ok == len(sweep.runs) else 1
+    print(f"sweep {sweep.name}: submitted {sub['runs']} runs as Slurm job {sub['job']} (array {sub['array']}, "
+          f"{res.runs_per_task} runs per task)" + (f", collector job {sub['collect_job']}" if sub["collect_job"] else "")
+          + f"; folder {out}")
+    if not args.wait:
+        print(f"  sweep.py status {out}    sweep.py cancel {out}")
+        return 0
+    try:
+        slurm.wait(sweep, out, sub)
+    except KeyboardInterrupt:
+        print(f"\nsweep: stopped waiting; the jobs go on (sweep.py status {out}, sweep.py cancel {out})",
+              file=sys.stderr)
+        return 130
+    by_state = slurm.print_status(sweep, out)
+    plot_summary(sweep, os.path.join(out, "results.csv"), out)
+    return 0 if len(by_state.get("ok", [])) == len(sweep.runs) else 1
+
+
+def _folder_and_sweep(args):
+    """status/cancel take the sweep folder, or the sweep file (folder: --out, else runs/<name>)."""
+    if os.path.isdir(args.target):
+        return os.path.abspath(args.target), None
+    sweep = spec.load(args.target)
+    return os.path.abspath(args.out or os.path.join("runs", sweep.name)), sweep
+
+
+def cmd_status(args):
+    out, sweep = _folder_and_sweep(args)
+    sweep = sweep or slurm.sweep_of(out)
+    by_state = slurm.print_status(sweep, out)
+    return 0 if len(by_state.get("ok", [])) == len(sweep.runs) else 1 if args.exit_status else 0
+
+
+def cmd_cancel(args):
+    out, _ = _folder_and_sweep(args)
+    slurm.cancel(out)
+    return 0
+
+
+def cmd_run_task(args):
+    sweep = spec.load(args.sweep)
+    signal.signal(signal.SIGTERM, _interrupt)  # scancel, time limit, node down: the run sets are killed
+    options = {"mode": args.mode, "vendor": args.dds, "rerun_failed": args.rerun_failed}
+    return slurm.run_task(sweep, os.path.abspath(args.out), os.path.abspath(args.build), args.task,
+                          args.runs_per_task, args.expect, options)
+
+
 def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
@@ -52,6 +140,7 @@ def _interrupt(signum, frame):
 def plot_summary(sweep, table, out):
     if not sweep.plot.get("x"):
         return
+    from lpzsweep import summary  # matplotlib: a third of a second, paid only where a plot is drawn
     target = os.path.join(out, os.path.splitext(os.path.basename(table))[0].replace("results", "summary") + ".png")
     try:
         print(f"summary plot: {summary.plot(table, sweep.plot['x'], sweep.plot['y'], target)}")
@@ -77,6 +166,7 @@ def cmd_merge(args):
 
 
 def cmd_plot(args):
+    from lpzsweep import summary
     print(summary.plot(args.table, args.x, args.y, args.o))
     return 0
 
@@ -94,7 +184,38 @@ def main(argv=None):
                                                         "process set per run (default: the file's, else separate)")
     run.add_argument("--dds", help="DDS vendor of every process: fastdds | cyclone")
     run.add_argument("--build", default=DEFAULT_BUILD, help="build folder (default: $LPZ_BUILD_DIR, else build)")
+    run.add_argument("--backend", choices=("local", "slurm"), default="local",
+                     help="local: runs here (default); slurm: submits a job array (docs/sweeps.md)")
+    on_slurm = run.add_argument_group("slurm backend (override the sweep file's slurm: section)")
+    on_slurm.add_argument("--throttle", help="at most K array tasks at once (%%K)")
+    on_slurm.add_argument("--runs-per-task", help="runs per array task (default 1)")
+    on_slurm.add_argument("--cpus-per-task", help="CPUs per task: its runs at the same time")
+    on_slurm.add_argument("--mem", help="memory per task: 500M, 4G")
+    on_slurm.add_argument("--time", help="time limit per task: 90 (minutes), 0:30:00, 1-00:00:00")
+    on_slurm.add_argument("--partition")
+    on_slurm.add_argument("--dry-run", action="store_true", help="print the batch script; submit nothing")
+    on_slurm.add_argument("--wait", action="store_true", help="wait for the array, then print the status")
     run.set_defaults(func=cmd_run)
+    st = sub.add_parser("status", help="Slurm backend: what each run's task did (asks Slurm), results.csv")
+    st.add_argument("target", help="the sweep folder, or the sweep file (folder: --out, else runs/<name>)")
+    st.add_argument("--out")
+    st.add_argument("--exit-status", action="store_true", help="exit 1 unless every run is ok")
+    st.set_defaults(func=cmd_status)
+    cancel = sub.add_parser("cancel", help="Slurm backend: cancel the sweep's queued and running tasks")
+    cancel.add_argument("target", help="the sweep folder, or the sweep file")
+    cancel.add_argument("--out")
+    cancel.set_defaults(func=cmd_cancel)
+    task = sub.add_parser("run-task", help="(what a Slurm array task runs) the runs of one task")
+    task.add_argument("sweep")
+    task.add_argument("--out", required=True)
+    task.add_argument("--task", type=int, required=True, help="the array task id")
+    task.add_argument("--runs-per-task", type=int, required=True)
+    task.add_argument("--expect", required=True, help="the grid's digest at submission")
+    task.add_argument("--build", default=DEFAULT_BUILD)
+    task.add_argument("--mode", choices=spec.MODES)
+    task.add_argument("--dds")
+    task.add_argument("--rerun-failed", action="store_true")
+    task.set_defaults(func=cmd_run_task)
     lst = sub.add_parser("list", help="print the runs of a sweep file")
     lst.add_argument("sweep")
     lst.add_argument("--shard")
@@ -121,6 +242,9 @@ def main(argv=None):
     except ValueError as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 2
+    except slurm.SlurmError as e:
+        print(f"sweep: {e}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("\nsweep: interrupted; started again, it resumes", file=sys.stderr)
         return 130

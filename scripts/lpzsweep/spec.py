@@ -15,6 +15,7 @@ how to run. Every mistake is reported as `file: key: what is wrong`.
     timeout: 600                      # wall seconds per run (batch: per batch)
     retries: 2                        # runs again a run whose recording lost frames
     plot: {x: agents[0].controller.params.epsC, y: mean_abs_motor}
+    slurm: {cpus_per_task: 1, mem: 2G, time: "0:20:00", throttle: 8}   # scripts/sweep.py run --backend slurm
 
 An experiment file with a `sweep:` section holding these keys (without `base`) works too:
 the rest of the file is the base.
@@ -30,11 +31,11 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from . import paths
+from . import paths, slurmspec
 from .metrics import METRIC_NAMES, SERIES_NAMES
 
 SWEEP_KEYS = ("name", "base", "set", "grid", "seeds", "metrics", "jobs", "mode", "batch_size", "timeout", "retries",
-              "plot")
+              "plot", "slurm")
 MODES = ("batch", "separate")
 DEFAULT_MODE = "separate"  # the faster one in the benchmark (docs/sweeps.md)
 
@@ -70,6 +71,7 @@ class Sweep:
     plot: dict
     fixed: dict = field(default_factory=dict)
     runs: list = field(default_factory=list)
+    slurm: slurmspec.Resources = field(default_factory=slurmspec.Resources)  # the Slurm backend's resources
 
 
 def load(path, jobs=None):
@@ -125,8 +127,9 @@ def _parse(path, doc, prefix, jobs):
     if not isinstance(retries, int) or isinstance(retries, bool) or retries < 0:
         fail("retries", f"expected an integer >= 0, found {retries!r}")
     plot = _parse_plot(doc.get("plot"), grid, metrics, fail)
+    slurm = slurmspec.parse(doc.get("slurm"), fail)
     sweep = Sweep(path, name, base, base_dir, grid, seeds, metrics, jobs, mode, batch_size, float(timeout),
-                  retries, plot, fixed)
+                  retries, plot, fixed, slurm=slurm)
     sweep.runs = expand(sweep)
     return sweep
 
