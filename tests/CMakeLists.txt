@@ -47,3 +47,11 @@ lpz_process_test(security_loop_fastdds_sim_cyclone_agent test_security.SecureLoo
 lpz_process_test(security_loop_cyclone_sim_fastdds_agent test_security.SecureLoop.test_cyclone_sim_fastdds_agent)
 lpz_process_test(security_refusal test_security.Refusal)
 lpz_process_test(security_no_plaintext test_security.NoPlaintext)
+# Slurm backend of the sweeps: each class starts and stops its own one-node Slurm (skipped, saying why, where
+# Slurm is not installed); ports derive from the test's domain, so two of them may run at once.
+lpz_process_test(sweep_slurm_offline test_sweep_slurm.SlurmOffline TIMEOUT 60)
+lpz_process_test(sweep_slurm_array test_sweep_slurm.SlurmSweep TIMEOUT 180)
+lpz_process_test(sweep_slurm_failures test_sweep_slurm.SlurmFailures TIMEOUT 180)
+lpz_process_test(sweep_slurm_cancel_resume test_sweep_slurm.SlurmCancelResume TIMEOUT 180)
+set_tests_properties(sweep_slurm_array sweep_slurm_failures sweep_slurm_cancel_resume PROPERTIES
+                     SKIP_REGULAR_EXPRESSION "skipped 'Slurm is not installed|skipped 'slurmd must run as root")
