@@ -17,6 +17,8 @@ PACKAGES=(
   openssl
   # the robot bridge: Atmega32 firmware and its emulator
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev
+  # sweeps on Slurm: the tests start a one-node Slurm of their own (docs/sweeps.md)
+  slurm-wlm munge
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
