@@ -23,9 +23,10 @@ Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<
       attach_(participant.create_writer<AttachRequest>(topic::kAttach, qos::description())),
       internals_description_(participant.create_writer<InternalsDescription>(topic::kAgents, qos::description())),
       events_(participant.create_writer<Event>(topic::kEvents, qos::events())),
-      status_(participant, config_.id, NodeRole::agent, NodeState::starting) {
+      status_(participant, config_.id, NodeRole::agent, NodeState::starting),
+      log_(spdlog::default_logger()->clone(config_.id)) {
   core_->on_event = [this](const std::string& text) {
-    spdlog::warn("{}", text);
+    log_->warn("{}", text);
     publish_event("controller", text);
   };
 }
@@ -96,7 +97,7 @@ void Agent::attach(const RobotDescription& robot, const std::atomic<bool>& stop)
       if (d.robot_id != robot.robot_id) continue;
       if (d.agent_id == config_.id) {
         drive_since_ = d.step;
-        spdlog::info("driving {} ({}) served by {} from step {}", robot.robot_id, robot.kind, robot.sim_id, d.step);
+        log_->info("driving {} ({}) served by {} from step {}", robot.robot_id, robot.kind, robot.sim_id, d.step);
         return;
       }
       if (!config_.take_over && d.message.rfind("refused agent " + config_.id + ":", 0) == 0) {
@@ -148,7 +149,7 @@ bool Agent::still_driving() {
                          " and " + std::to_string(robot_.motor_names.size()) + " (start a new agent)";
           return false;
         }
-      spdlog::warn("robot {} was freed by its server; asking to drive it again", robot_.robot_id);
+      log_->warn("robot {} was freed by its server; asking to drive it again", robot_.robot_id);
       config_.take_over = false;
       request_attach();
     } else {
@@ -166,7 +167,7 @@ bool Agent::sim_stopped() {
     if ((n.role != NodeRole::sim && n.role != NodeRole::bridge) || n.node_id != robot_.sim_id) continue;
     const std::string incarnation = n.host + ":" + std::to_string(n.pid);
     if (!sim_incarnation_.empty() && incarnation != sim_incarnation_) {
-      spdlog::info("server {} restarted ({} -> {}); answering its steps from the start", n.node_id,
+      log_->info("server {} restarted ({} -> {}); answering its steps from the start", n.node_id,
                    sim_incarnation_, incarnation);
       answered_any_ = false;
     }
@@ -187,7 +188,7 @@ void Agent::answer(const SensorFrame& frame) {
   if (answered_any_ && frame.step < last_answer_.step) return;  // stale
   if (frame.step < drive_since_) return;                        // from before we drove it
   if (frame.values.size() != static_cast<std::size_t>(x_.size())) {
-    spdlog::warn("sensor frame of {} has {} values, the robot announced {}; ignored", frame.robot_id,
+    log_->warn("sensor frame of {} has {} values, the robot announced {}; ignored", frame.robot_id,
                  frame.values.size(), x_.size());
     return;
   }
@@ -219,7 +220,7 @@ void Agent::run(const std::atomic<bool>& stop) {
       attach(robot_, stop);
       break;
     } catch (const AgentError& e) {
-      spdlog::info("{}; trying another robot", e.what());
+      log_->info("{}; trying another robot", e.what());
       refused_robots_.insert(robot_.robot_id);
       robot_ = find_robot(stop);
       if (stop) return;
@@ -272,7 +273,7 @@ void Agent::run(const std::atomic<bool>& stop) {
       last_housekeeping = Clock::now();
     }
   }
-  if (!stop_reason_.empty()) spdlog::info("{}; {} steps answered", stop_reason_, steps_);
+  if (!stop_reason_.empty()) log_->info("{}; {} steps answered", stop_reason_, steps_);
   if (stop_reason_.rfind("robot", 0) != 0)
     attach_.write(AttachRequest{config_.id, robot_.robot_id, "", false, true});  // let the robot go
   status_.set_state(NodeState::stopped);

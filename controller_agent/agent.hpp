@@ -7,6 +7,8 @@
 #include <chrono>
 #include <memory>
 #include <set>
+
+#include <spdlog/logger.h>
 #include <string>
 
 #include "lpz/ctrl/agent_core.hpp"
@@ -78,6 +80,7 @@ class Agent {
   uint64_t steps_ = 0;
   std::string stop_reason_;
   std::unique_ptr<ParameterServer> params_;
+  std::shared_ptr<spdlog::logger> log_;  // named after the agent: several agents may share a process
   double last_sim_time_ = 0;
   std::string sim_incarnation_;  // host:pid of the robot's server
   std::set<std::string> refused_robots_;  // attaching by kind or any: robots that said no

@@ -71,6 +71,9 @@ def main():
     ap.add_argument("--db", help="database (default: the file's logger.database)")
     ap.add_argument("--timeout", type=float, default=600, help="seconds before the run is stopped")
     ap.add_argument("--plot", action="store_true", help="write PNG plots of the recording")
+    ap.add_argument("--agents-per-process", type=int, default=1,
+                    help="agents sharing one controller_agent process and DDS participant (many robots on few "
+                         "cores: e.g. 50); default 1, a process per agent")
     args = ap.parse_args()
 
     try:
@@ -104,9 +107,14 @@ def main():
     if cfg.get("logger") is not None:
         procs.append(Process("logger_service", [binary(args.build, "logger_service")] + common + ["--db", db]
                              + vendor(args.logger_dds), out, env))
-    for agent in cfg.get("agents") or []:
-        procs.append(Process("agent_" + str(agent["id"]), [binary(args.build, "controller_agent")] + common
-                             + ["--agent", str(agent["id"])] + vendor(args.agent_dds), out, env))
+    if args.agents_per_process < 1:
+        raise SystemExit("run_experiment: --agents-per-process must be at least 1")
+    ids = [str(agent["id"]) for agent in cfg.get("agents") or []]
+    for k in range(0, len(ids), args.agents_per_process):
+        group = ids[k:k + args.agents_per_process]
+        procs.append(Process("agent_" + "_".join(group) if len(group) < 4 else f"agents_{group[0]}-{group[-1]}",
+                             [binary(args.build, "controller_agent")] + common
+                             + [x for a in group for x in ("--agent", a)] + vendor(args.agent_dds), out, env))
     sim = Process("sim_server", [binary(args.build, "sim_server")] + common + vendor(args.sim_dds), out, env)
     procs.append(sim)
 
