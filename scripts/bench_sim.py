@@ -7,16 +7,21 @@
 3. the floor of (2): the DDS round trip of the loop's payload (lpz_pingpong),
    as a real-time factor (round trips/s x 0.01 s);
 4. scaling: 1, 10 and 50 TwoWheeled robots, in one world and in separate
-   worlds of one sim_server, one agent process per robot.
-The loop should reach at least half of min(physics, floor).
+   worlds of one sim_server, with all agents in one controller_agent process
+   (one participant), and with a process per agent (up to --max-processes).
+The loop should reach at least half of min(physics, floor). The machine is
+noisy: loop and floor are measured alternately, --repeat times, and the
+medians are compared.
 
-    scripts/bench_sim.py [--steps 3000] [--build build] [--vendor cyclone] [--scale 1,10,50]
+    scripts/bench_sim.py [--steps 3000] [--repeat 3] [--build build] [--vendor cyclone] [--scale 1,10,50]
+                         [--robots TwoWheeled,Barrel]
 Loopback only.
 """
 
 import argparse
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -65,10 +70,11 @@ def experiment(tmp, name, worlds, steps, domain):
     return path, [a["id"] for a in agents]
 
 
-def loop(build, path, agent_ids, vendor):
-    agents = [subprocess.Popen([exe(build, "controller_agent", "controller_agent"), "--config", path, "--agent", a,
-                                "--dds", vendor, "--attach-timeout", "120"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for a in agent_ids]
+def loop(build, path, agent_ids, vendor, one_process=False):
+    groups = [agent_ids] if one_process else [[a] for a in agent_ids]
+    agents = [subprocess.Popen([exe(build, "controller_agent", "controller_agent"), "--config", path,
+                                "--dds", vendor, "--attach-timeout", "120"] + [x for a in g for x in ("--agent", a)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for g in groups]
     sim = subprocess.run([exe(build, "sim_server", "sim_server"), "--config", path, "--dds", vendor],
                          capture_output=True, text=True, timeout=900)
     for a in agents:
@@ -100,37 +106,50 @@ def main():
     ap.add_argument("--vendor", default="cyclone")
     ap.add_argument("--scale", default="1,10,50")
     ap.add_argument("--domain", type=int, default=78)
+    ap.add_argument("--robots", default=",".join(k for k, _ in ROBOTS), help="robot kinds for the loop table")
+    ap.add_argument("--repeat", type=int, default=3, help="alternating loop/floor measurements per robot (median)")
+    ap.add_argument("--max-processes", type=int, default=10,
+                    help="scaling: measure a process per agent only up to this many robots")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="lpzbenchsim_")
 
     physics, raw = physics_alone(args.build)
-    dds_floor = floor(args.build, args.vendor, args.domain)
     print(f"Lockstep loop over DDS ({args.vendor}, sim_server + one controller_agent with Sox), "
-          f"{args.steps} steps of {DT} s; DDS round-trip floor = {dds_floor:.0f}x real time\n")
-    print("| robot | physics alone RTF | full loop RTF | half of min(physics, floor) | ok |")
-    print("|---|---:|---:|---:|:-:|")
-    for kind, extra in ROBOTS:
+          f"{args.steps} steps of {DT} s; medians of {args.repeat} runs, each next to a floor measurement "
+          "(the DDS round trip of the loop's payload)\n")
+    print("| robot | physics alone RTF | DDS floor RTF | full loop RTF (runs) | half of min(physics, floor) | ok |")
+    print("|---|---:|---:|---:|---:|:-:|")
+    for kind, extra in [r for r in ROBOTS if r[0] in args.robots.split(",")]:
         worlds = [{"name": "w0", "robots": [dict({"id": "r0", "kind": kind}, **extra)]}]
         path, ids = experiment(tmp, kind, worlds, args.steps, args.domain)
-        rtf = loop(args.build, path, ids, args.vendor)
+        floors, loops = [], []
+        for _ in range(args.repeat):
+            floors.append(floor(args.build, args.vendor, args.domain))
+            loops.append(loop(args.build, path, ids, args.vendor))
+        dds_floor, rtf = statistics.median(floors), statistics.median(loops)
         bound = 0.5 * min(physics.get(kind, float("inf")), dds_floor)
-        print(f"| {kind} | {physics.get(kind, float('nan')):.0f} | {rtf:.0f} | {bound:.0f} | "
-              f"{'yes' if rtf >= bound else 'NO'} |", flush=True)
+        runs = " / ".join(f"{x:.0f}" for x in loops)
+        print(f"| {kind} | {physics.get(kind, float('nan')):.0f} | {dds_floor:.0f} | {rtf:.0f} ({runs}) | "
+              f"{bound:.0f} | {'yes' if rtf >= bound else 'NO'} |", flush=True)
 
-    print("\nScaling, TwoWheeled robots, one agent process per robot "
-          f"({max(300, args.steps // 5)} steps): real-time factor of the whole loop, and per robot\n")
-    print("| robots | one world: RTF | per robot | separate worlds: RTF | per robot |")
-    print("|---:|---:|---:|---:|---:|")
-    for n in [int(x) for x in args.scale.split(",")]:
-        steps = max(300, args.steps // 5)
+    steps = max(300, args.steps // 5)
+    print(f"\nScaling, TwoWheeled robots ({steps} steps): real-time factor of the whole loop (robot-seconds per "
+          "wall second in brackets); agents in one controller_agent process (one DDS participant), or a process "
+          "per agent\n")
+    print("| robots | one world, one agent process | separate worlds, one agent process | "
+          "separate worlds, a process per agent |")
+    print("|---:|---:|---:|---:|")
+    for n in [int(x) for x in args.scale.split(",") if x]:
         robots = [{"id": f"r{i}", "kind": "TwoWheeled", "position": [2.0 * (i % 10), 2.0 * (i // 10)]}
                   for i in range(n)]
         one = experiment(tmp, f"one{n}", [{"name": "w0", "robots": robots}], steps, args.domain)
         sep = experiment(tmp, f"sep{n}", [{"name": f"w{i}", "robots": [r]} for i, r in enumerate(robots)],
                          steps, args.domain)
-        r_one = loop(args.build, *one, args.vendor)
-        r_sep = loop(args.build, *sep, args.vendor)
-        print(f"| {n} | {r_one:.1f} | {r_one * n:.1f} | {r_sep:.1f} | {r_sep * n:.1f} |", flush=True)
+        cells = [loop(args.build, *one, args.vendor, one_process=True),
+                 loop(args.build, *sep, args.vendor, one_process=True)]
+        cells.append(loop(args.build, *sep, args.vendor) if n <= args.max_processes else None)
+        text = [f"{c:.1f} ({c * n:.0f})" if c is not None else "not measured (> --max-processes)" for c in cells]
+        print(f"| {n} | " + " | ".join(text) + " |", flush=True)
     print("\n(per robot = simulated robot-seconds per wall second; physics alone from lpz_sim_bench:)\n")
     print(raw)
 

@@ -80,6 +80,21 @@ int ping(lpz::dds::Participant& p, int count, int values, int warmup) {
               rtts[rtts.size() / 2]);
   return 0;
 }
+// The cost of one frame write with no reader matched: what every frame nobody
+// reads yet (internals, poses) adds to a step.
+int write_cost(lpz::dds::Participant& p, int count, int values) {
+  auto out = p.create_writer<lpz::InternalsFrame>("lpz/bench/write", lpz::qos::frames(static_cast<std::size_t>(values)));
+  lpz::InternalsFrame frame{"bench", 0, 0, std::vector<double>(static_cast<std::size_t>(values), 0.5)};
+  for (int k = 0; k < 1000; ++k) out.write(frame);  // fill the history first: the steady state
+  const auto t0 = Clock::now();
+  for (int k = 0; k < count; ++k) {
+    frame.step = static_cast<uint64_t>(k);
+    out.write(frame);
+  }
+  const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / count;
+  std::printf("writes: %d of %d values, %.2f us per write\n", count, values, us);
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,7 +102,7 @@ int main(int argc, char** argv) {
   std::string role, vendor = "cyclone";
   int domain = 9, count = 5000, values = 2, warmup = 200;
   double idle = 30;
-  app.add_option("role", role, "ping | pong")->required()->check(CLI::IsMember({"ping", "pong"}));
+  app.add_option("role", role, "ping | pong | write (cost of a write without readers)")->required()->check(CLI::IsMember({"ping", "pong", "write"}));
   app.add_option("--dds", vendor, "fastdds | cyclone");
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--count", count, "ping: timed round trips");
@@ -98,6 +113,7 @@ int main(int argc, char** argv) {
   try {
     auto p = lpz::dds::Participant::create(lpz::dds::parse_vendor(vendor), domain, lpz::dds::NetworkProfile::local(),
                                            "pingpong_" + role);
+    if (role == "write") return write_cost(*p, count, values);
     return role == "pong" ? pong(*p, idle) : ping(*p, count, values, warmup);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lpz_pingpong: %s\n", e.what());
