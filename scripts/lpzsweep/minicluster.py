@@ -112,6 +112,7 @@ class MiniCluster:
             f"JobCompLoc={self.path('log', 'jobcomp.txt')}",
             "SchedulerParameters=batch_sched_delay=0,sched_min_interval=0",
             "KillWait=5",
+            f"DefMemPerCPU={mem_mb // 2 // self.cpus}",  # else a job without --mem takes all the node's memory
             f"NodeName={NODE} NodeHostname=localhost NodeAddr=127.0.0.1 CPUs={self.cpus} "
             f"RealMemory={mem_mb // 2} State=UNKNOWN",
             f"PartitionName=lpz Nodes={NODE} Default=YES MaxTime=INFINITE State=UP",
