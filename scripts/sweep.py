@@ -12,6 +12,7 @@ On a Slurm cluster (docs/sweeps.md): the same file as one job array, resources f
     scripts/sweep.py run SWEEP.yaml --backend slurm [--throttle K] [--dry-run] [--wait] [--out SHARED_DIR]
     scripts/sweep.py status SHARED_DIR      # asks Slurm; assembles results.csv
     scripts/sweep.py cancel SHARED_DIR
+    scripts/sweep.py bench-slurm [--runs 8] [--steps 300]  # local vs a job array on a one-node Slurm (root)
 
 Every run gets its own folder runs/<sweep>/<run-id>/ (config.yaml, run.sqlite, process logs,
 status.json) and its own DDS domain; results.csv has one row per run. Started again, a sweep
@@ -26,7 +27,7 @@ import signal
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from lpzsweep import bench, results, scheduler, slurm, slurmspec, spec  # noqa: E402
+from lpzsweep import bench, benchslurm, results, scheduler, slurm, slurmspec, spec  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_BUILD = os.environ.get("LPZ_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -87,8 +88,8 @@ def cmd_submit(args, sweep, out):
         print(f"sweep {sweep.name}: nothing to submit: {ok} ok, {len(sweep.runs) - ok} failed of {len(sweep.runs)} "
               f"runs; results: {os.path.join(out, 'results.csv')}")
         return 0 if ok == len(sweep.runs) else 1
-    print(f"sweep {sweep.name}: submitted {sub['runs']} runs as Slurm job {sub['job']} (array {sub['array']}, "
-          f"{res.runs_per_task} runs per task)" + (f", collector job {sub['collect_job']}" if sub["collect_job"] else "")
+    print(f"sweep {sweep.name}: submitted {slurm.plural(sub['runs'], 'run')} as Slurm job {sub['job']} "
+          f"(array {sub['array']}, {slurm.plural(res.runs_per_task, 'run')} per task)" + (f", collector job {sub['collect_job']}" if sub["collect_job"] else "")
           + f"; folder {out}")
     if not args.wait:
         print(f"  sweep.py status {out}    sweep.py cancel {out}")
@@ -231,6 +232,7 @@ def main(argv=None):
     plot.add_argument("-o", required=True, help="PNG file")
     plot.set_defaults(func=cmd_plot)
     bench.add_parser(sub, DEFAULT_BUILD)
+    benchslurm.add_parser(sub, DEFAULT_BUILD)
     args = ap.parse_args(argv)
     if getattr(args, "jobs", None) is not None and args.jobs < 1:
         ap.error("--jobs must be >= 1")

@@ -90,6 +90,10 @@ def parse_ids(text):
     return ids
 
 
+def plural(n, word):
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
 def grid_digest(sweep):
     """Names the grid: a task refuses to run if the sweep file changed since it was submitted."""
     return hashlib.sha1(" ".join(r.run_id for r in sweep.runs).encode()).hexdigest()[:12]
@@ -102,8 +106,8 @@ def batch_script(sweep, out, build, res, tasks, options):
     runs = len(sweep.runs)
     per_task = min(res.runs_per_task, runs)
     lines = ["#!/bin/bash",
-             f"# lpzdds sweep '{sweep.name}': {runs} runs, {res.runs_per_task} per array task; "
-             f"{len(tasks)} tasks in this submission.",
+             f"# lpzdds sweep '{sweep.name}': {plural(runs, 'run')}, {res.runs_per_task} per array task; "
+             f"{plural(len(tasks), 'task')} in this submission.",
              f"# Written by scripts/sweep.py run --backend slurm (docs/sweeps.md). Each task runs its runs' own",
              "# sim_server, controller_agent(s) and logger_service, loopback only, each run set in its own DDS domain.",
              f"#SBATCH --job-name={shlex.quote('lpz-' + sweep.name)}",
@@ -369,7 +373,7 @@ def submit(sweep, out, build, res, options, dry_run=False, stream=sys.stdout, er
         if res.collect:
             stream.write("\n# and after it, with the array's job id for <ARRAY_JOB>:\n")
             stream.write(collect_script(sweep, out, res, "<ARRAY_JOB>"))
-        err.write(f"dry run: would submit {len(tasks)} array tasks ({n_runs} runs) from {out} "
+        err.write(f"dry run: would submit {plural(len(tasks), 'array task')} ({plural(n_runs, 'run')}) from {out} "
                   f"with sbatch; nothing written, nothing submitted\n")
         return {"tasks": tasks, "dry_run": True}
     busy = active_jobs(out)
@@ -495,7 +499,7 @@ def print_status(sweep, out, stream=sys.stdout):
     subs = read_submissions(out)
     stream.write(f"sweep {sweep.name} ({out}): {len(sweep.runs)} runs\n")
     for i, sub in enumerate(subs, 1):
-        stream.write(f"  submission {i}: job {sub['job']} array {sub['array']} ({sub['runs']} runs, "
+        stream.write(f"  submission {i}: job {sub['job']} array {sub['array']} ({plural(sub['runs'], 'run')}, "
                      f"{sub['runs_per_task']} per task), collector {sub.get('collect_job') or '-'}, "
                      f"{sub['submitted']}\n")
     order = ["ok", "failed", "pending", "running"]
