@@ -121,6 +121,15 @@ class SlurmOffline(unittest.TestCase):
         self.assertEqual(sorted(os.listdir(out)), sorted(r.run_id for r in runs[:2] + runs[5:6]))
 
 
+    def test_example_slurm_sweep_file(self):
+        example = os.path.join(SOURCE_DIR, "configs", "sweeps", "sox_eps_slurm.yaml")
+        out = os.path.join(self.tmp, "example")
+        r = self.sweep_cli("run", example, "--backend", "slurm", "--dry-run", "--out", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("#SBATCH --array=0-9%20", r.stdout.splitlines())  # 60 runs, 6 per task
+        self.assertIn("would submit 10 array tasks (60 runs)", r.stderr)
+
+
 class ClusterTest(unittest.TestCase):
     """A one-node Slurm for the class; torn down (every daemon, step and task) on every exit path."""
 
@@ -287,6 +296,8 @@ class SlurmFailures(ClusterTest):
         wait_for(lambda: len(finished(out, runs)) >= 3, 90, "three finished runs")
         sim_log = os.path.join(out, runs[3].run_id, "sim_server.log")
         wait_for(lambda: "domain" in read(sim_log), 60, "the long run")
+        wait_for(lambda: self.slurm_cmd("squeue", "-h", "-r", "-j", sub["job"], "-o", "%K").stdout.split() == ["3"],
+                 60, "the long run's task alone in the queue")  # the others' tasks have ended, not only their runs
         # the node fails under the long run's task: Slurm kills it and marks it NODE_FAIL
         r = self.slurm_cmd("scontrol", "update", f"nodename={minicluster.NODE}", "state=down", "reason=lpztest")
         self.assertEqual(r.returncode, 0, r.stderr)
