@@ -17,6 +17,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
 
 DAEMONS = ("munged", "slurmctld", "slurmd")
@@ -129,6 +130,7 @@ class MiniCluster:
     def start(self, timeout=30):
         """munged, slurmctld, slurmd in the foreground (our children); waits for an idle node."""
         self.write_config()
+        self._start_watchdog()
         key = self.path("munge", "munge.key")
         subprocess.run([_which("mungekey"), "--create", f"--keyfile={key}"], check=True, capture_output=True)
         os.chmod(key, 0o400)
@@ -146,6 +148,15 @@ class MiniCluster:
         except BaseException:
             self.stop()
             raise
+
+    def _start_watchdog(self):
+        """A process of its own that tears the cluster down if this one dies without stop() (kill -9,
+        a ctest timeout): the daemons live in sessions of their own and would outlive it."""
+        env = {k: v for k, v in os.environ.items() if k != "SLURM_CONF"}  # not a member itself
+        self.watchdog = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--watchdog", str(os.getpid()),
+                                          str(_start_time(os.getpid())), self.conf], env=env,
+                                         start_new_session=True, stdout=subprocess.DEVNULL,
+                                         stderr=subprocess.DEVNULL)
 
     def _wait_for(self, condition, timeout, what):
         deadline = time.time() + timeout
@@ -187,20 +198,7 @@ class MiniCluster:
     # -- tear-down --------------------------------------------------------------
 
     def members(self):
-        """Pids of every process that belongs to this cluster: its environment names our slurm.conf
-        (daemons, slurmstepd, the tasks and everything they started), except this process."""
-        needle = ("SLURM_CONF=" + self.conf).encode() + b"\0"
-        pids = []
-        for entry in os.listdir("/proc"):
-            if not entry.isdigit() or int(entry) == os.getpid():
-                continue
-            try:
-                with open(f"/proc/{entry}/environ", "rb") as f:
-                    if needle in f.read() + b"\0":
-                        pids.append(int(entry))
-            except OSError:
-                continue
-        return pids
+        return members(self.conf)
 
     def stop(self):
         """Cancels every job, stops the daemons, and kills whatever of the cluster is left."""
@@ -231,6 +229,10 @@ class MiniCluster:
         while self.members() and time.time() < deadline:
             time.sleep(0.05)
         left = self.members()
+        watchdog = getattr(self, "watchdog", None)
+        if watchdog is not None and watchdog.poll() is None:
+            watchdog.kill()
+            watchdog.wait()
         if left:
             raise ClusterError(f"processes of the cluster still alive after tear-down: {left}")
 
@@ -240,6 +242,44 @@ class MiniCluster:
 
     def __exit__(self, *exc):
         self.stop()
+
+
+def members(conf):
+    """Pids of every process that belongs to the cluster of `conf`: its environment names that
+    slurm.conf (daemons, slurmstepd, the tasks and everything they started), except this process."""
+    needle = ("SLURM_CONF=" + conf).encode() + b"\0"
+    pids = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit() or int(entry) == os.getpid():
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as f:
+                if needle in f.read() + b"\0":
+                    pids.append(int(entry))
+        except OSError:
+            continue
+    return pids
+
+
+def _start_time(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return int(f.read().rsplit(")", 1)[1].split()[19])
+    except (OSError, IndexError, ValueError):
+        return -1
+
+
+def watchdog(owner, started, conf):
+    """Waits for the owner to end (or its pid to be reused), then kills what is left of the cluster."""
+    while _start_time(owner) == started:
+        time.sleep(0.5)
+    for _ in range(3):  # a dying slurmd may still start a step
+        for pid in members(conf):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.2)
 
 
 def _user():
@@ -282,3 +322,7 @@ def _address(hex_text):
         return socket.inet_ntop(socket.AF_INET, bytes.fromhex(hex_text)[::-1])
     raw = bytes.fromhex(hex_text)
     return socket.inet_ntop(socket.AF_INET6, b"".join(raw[i:i + 4][::-1] for i in range(0, 16, 4)))
+
+
+if __name__ == "__main__" and sys.argv[1:2] == ["--watchdog"]:
+    watchdog(int(sys.argv[2]), int(sys.argv[3]), sys.argv[4])
