@@ -197,6 +197,14 @@ def read(path):
         return ""
 
 
+def read_bytes(path):
+    try:
+        with open(path, "rb") as f:
+            return f.read()
+    except OSError:
+        return b""
+
+
 def domain_of(out, run_id):
     with open(os.path.join(out, run_id, "sim_server.log")) as f:
         return int(f.read().split(" domain ", 1)[1].split(",")[0])
@@ -348,6 +356,35 @@ class SlurmFailures(ClusterTest):
         self.assertNotEqual(rows[3]["mean_abs_motor"], "")
         for i, mtime in mtimes.items():
             self.assertEqual(os.stat(os.path.join(out, runs[i].run_id, "status.json")).st_mtime_ns, mtime)
+
+
+class SlurmTimeLimit(ClusterTest):
+    """A task over its time limit (Slurm's minute resolution: 60-90 s) and a task whose main process is
+    killed: both end without a result, and Slurm's word (TIMEOUT; FAILED by signal 9) is the row."""
+
+    def test_time_limit_and_killed_task(self):
+        # run 0 runs in real time (120 s of simulation), run 1 as fast as it can
+        doc = sweep_doc({"sim.realtime_factor": [1, 0]}, [1], steps=12000, slurm={"time": "1", "mem": "500M"})
+        path = write_sweep(self.tmp, doc)
+        runs = spec.load(path).runs
+        out = os.path.join(self.tmp, "out")
+        self.submit(path, out)
+        (sub,) = slurm.read_submissions(out)
+        wait_for(lambda: "domain" in read(os.path.join(out, runs[1].run_id, "sim_server.log")), 60, "run 1")
+        task = [pid for pid in self.cluster.members() if b"run-task" in read_bytes(f"/proc/{pid}/cmdline")
+                and b"SLURM_ARRAY_TASK_ID=1\0" in read_bytes(f"/proc/{pid}/environ")]
+        self.assertEqual(len(task), 1, "task 1's run-task process")
+        os.kill(task[0], 9)  # as the kernel's OOM killer would
+        self.wait_until_idle(timeout=150)  # task 0 is stopped by Slurm 60-90 s after its start
+        rows = table(out)
+        self.assertEqual([r["status"] for r in rows], ["timeout", "failed"], rows)
+        self.assertIn(f"slurm job {sub['job']}_0 TIMEOUT", rows[0]["error"])
+        self.assertIn(f"slurm job {sub['job']}_1 FAILED", rows[1]["error"])
+        self.assertIn("signal 9", rows[1]["error"])
+        self.assertEqual([r["mean_abs_motor"] for r in rows], ["", ""])
+        self.assertEqual([results.read_status(os.path.join(out, r.run_id)) for r in runs], [None, None])
+        dry = self.submit(path, out, "--dry-run")  # neither has a result: resume would submit both
+        self.assertIn("#SBATCH --array=0-1", dry.stdout.splitlines())
 
 
 class SlurmCancelResume(ClusterTest):

@@ -12,4 +12,8 @@ Modules:
   scheduler  the sweep: what to run, in parallel, with progress and resume
   summary    the summary plot
   bench      simulated seconds per wall second, separate runs vs one batched sim_server
+  slurm      the Slurm backend: the sweep as a job array, status, cancel, the task's body
+  slurmspec  the sweep file's slurm: section (resources per task) and its command-line overrides
+  minicluster  a one-node Slurm in a folder, for the tests and bench-slurm
+  benchslurm   wall time of a sweep: local backend vs job arrays on a one-node Slurm
 """
