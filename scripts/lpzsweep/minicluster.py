@@ -88,7 +88,7 @@ class MiniCluster:
         user = _user()
         lines = [
             f"ClusterName={self.name}",
-            f"SlurmctldHost=localhost(127.0.0.1)",
+            "SlurmctldHost=localhost(127.0.0.1)",
             f"SlurmctldPort={self.port}",
             f"SlurmdPort={self.port + 1}",
             f"SlurmUser={user}",

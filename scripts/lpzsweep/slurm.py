@@ -26,7 +26,7 @@ import subprocess
 import sys
 import time
 
-from . import results, scheduler, slurmspec, spec
+from . import metrics, results, scheduler, slurmspec, spec
 
 SLURM_DIR = "slurm"
 SUBMISSIONS = "submissions.json"
@@ -108,7 +108,7 @@ def batch_script(sweep, out, build, res, tasks, options):
     lines = ["#!/bin/bash",
              f"# lpzdds sweep '{sweep.name}': {plural(runs, 'run')}, {res.runs_per_task} per array task; "
              f"{plural(len(tasks), 'task')} in this submission.",
-             f"# Written by scripts/sweep.py run --backend slurm (docs/sweeps.md). Each task runs its runs' own",
+             "# Written by scripts/sweep.py run --backend slurm (docs/sweeps.md). Each task runs its runs' own",
              "# sim_server, controller_agent(s) and logger_service, loopback only, each run set in its own DDS domain.",
              f"#SBATCH --job-name={shlex.quote('lpz-' + sweep.name)}",
              f"#SBATCH --array={array_spec(tasks, res.throttle)}",
@@ -469,7 +469,6 @@ def assemble(sweep, out):
         if record is not None:
             records.append(record)
     os.makedirs(out, exist_ok=True)
-    from . import metrics  # noqa: PLC0415 (numpy: only where the table is written)
     results.write_table(os.path.join(out, "results.csv"), records, list(sweep.grid),
                         metrics.columns(sweep.metrics))
     return by_state, records
