@@ -28,6 +28,14 @@ struct LoggerService::Stream {
   // Motor frames carry no time: they get the time of the sensor frame of the
   // same step (recent ones kept here), so a run recorded twice is identical.
   std::map<uint64_t, double> sensor_times;
+  std::optional<uint64_t> last_step;  // newest step taken (sensors and motors), for RecordProgress
+};
+
+// How far a robot's recording has come: to the servers, which wait when we lag.
+struct LoggerService::Progress {
+  uint64_t published = 0;
+  bool any = false;
+  Clock::time_point at{};
 };
 
 LoggerService::LoggerService(dds::Participant& participant, log::Store& store, int64_t run, LoggerConfig config)
@@ -43,6 +51,7 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
       changes_(participant.create_reader<ParameterChange>(topic::kParameterChanges, qos::events(), signal_)),
       parameters_(participant.create_reader<ParameterState>(topic::kParameters, qos::description(), signal_)),
       drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description(), signal_)),
+      progress_writer_(participant.create_writer<RecordProgress>(topic::kRecordProgress, qos::status())),
       status_(participant, config_.id, NodeRole::logger, NodeState::running) {}
 
 LoggerService::~LoggerService() = default;
@@ -140,6 +149,7 @@ std::size_t LoggerService::record() {
       for (const auto& f : s->sensor_buf) {
         store_.append(s->source, f.step, f.sim_time, f.values);
         s->sensor_times[f.step] = f.sim_time;
+        s->last_step = std::max(s->last_step.value_or(0), f.step);
       }
       while (s->sensor_times.size() > 4096) s->sensor_times.erase(s->sensor_times.begin());
       n += s->sensor_buf.size();
@@ -156,6 +166,7 @@ std::size_t LoggerService::record() {
                                 ? t->second
                                 : static_cast<double>(f.step) * (sensors ? sensors->control_period : 0.01);
         store_.append(s->source, f.step, time, f.values);
+        s->last_step = std::max(s->last_step.value_or(0), f.step);
       }
       n += s->motor_buf.size();
     } else if (s->pose) {
@@ -184,6 +195,23 @@ std::size_t LoggerService::record() {
   return n;
 }
 
+// Per robot: the step up to which its sensor frames (and, once its agent has
+// answered, its motor frames) are taken. Published every 32 steps or 20 ms.
+void LoggerService::publish_progress() {
+  const auto now = Clock::now();
+  for (const auto& [robot, sim] : robot_sim_) {
+    std::optional<uint64_t> step;
+    for (const auto& s : streams_)
+      if ((s->kind == "sensors" || s->kind == "motors") && s->name == robot && s->last_step)
+        step = step ? std::min(*step, *s->last_step) : *s->last_step;
+    if (!step) continue;
+    auto& p = progress_[robot];
+    if (p.any && (*step == p.published || (*step < p.published + 32 && now - p.at < 20ms))) continue;
+    progress_writer_.write(RecordProgress{config_.id, robot, *step});
+    p = Progress{*step, true, now};
+  }
+}
+
 LoggerSummary LoggerService::run(const std::atomic<bool>& stop) {
   auto last_flush = Clock::now();
   auto last_report = Clock::now();
@@ -195,6 +223,7 @@ LoggerSummary LoggerService::run(const std::atomic<bool>& stop) {
     discover();
     const std::size_t n = record();
     total += n;
+    publish_progress();
     announce_readiness();
     const auto now = Clock::now();
     if (n > 0) last_data = now;

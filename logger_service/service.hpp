@@ -40,10 +40,12 @@ class LoggerService {
 
  private:
   struct Stream;
+  struct Progress;
   void discover();
   std::size_t record();
   void note_sim(const NodeStatus& s);
   void announce_readiness();
+  void publish_progress();
   bool sims_stopped() const;
   LoggerSummary summarize();
 
@@ -59,8 +61,10 @@ class LoggerService {
   dds::Reader<ParameterChange> changes_;
   dds::Reader<ParameterState> parameters_;
   dds::Reader<DriveStatus> drive_;
+  dds::Writer<RecordProgress> progress_writer_;
   StatusPublisher status_;
   std::vector<std::unique_ptr<Stream>> streams_;
+  std::map<std::string, Progress> progress_;  // robot id -> what we last published
   std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
   std::map<std::string, std::string> driver_;     // robot id -> agent driving it
   std::map<std::string, uint32_t> pose_interval_;  // robot id -> its pose interval (0: none)

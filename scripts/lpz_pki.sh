@@ -179,7 +179,7 @@ role_topics() {
       if [[ -f "$id_dir/robots" ]]; then
         while read -r robot; do [[ -n "$robot" ]] && echo "lpz/robot/$robot/motors"; done <"$id_dir/robots"
       fi ;;
-    logger) echo lpz/nodes lpz/events ;;
+    logger) echo lpz/nodes lpz/events lpz/record_progress ;;
     tool) echo lpz/sim_commands lpz/parameter_requests lpz/nodes lpz/events ;;
     *) die "unknown role '$role' (sim|agent|logger|bridge|tool)" ;;
   esac

@@ -37,6 +37,11 @@ ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   if (on_detach != "zero" && on_detach != "wait")
     sim["on_detach"].fail("expected zero (run on with zero motors) or wait (halt until an agent attaches)");
   c.wait_on_detach = on_detach == "wait";
+  const int window = sim.get<int>("logger_window", static_cast<int>(c.logger_window));
+  if (window < 0) sim["logger_window"].fail("must be >= 0 steps (0 = do not wait for loggers)");
+  c.logger_window = static_cast<uint32_t>(window);
+  c.logger_timeout = sim.get<double>("logger_timeout", c.logger_timeout);
+  if (!(c.logger_timeout > 0)) sim["logger_timeout"].fail("must be > 0 seconds");
   return c;
 }
 
@@ -73,7 +78,8 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
       commands_(participant.create_reader<SimCommand>(topic::kSimCommands, qos::commands(), signal_)),
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
-      status_(participant, config_.id, NodeRole::sim, NodeState::starting) {
+      status_(participant, config_.id, NodeRole::sim, NodeState::starting),
+      record_progress_(participant.create_reader<RecordProgress>(topic::kRecordProgress, qos::status(), signal_)) {
   for (auto& world : worlds_) {
     for (std::size_t i = 0; i < world->robot_count(); ++i) {
       const auto& info = world->robot_info(i);
@@ -474,6 +480,60 @@ void SimServer::pace() {
   std::this_thread::sleep_until(target);
 }
 
+void SimServer::take_record_progress() {
+  progress_inbox_.clear();
+  record_progress_.take(progress_inbox_);
+  for (const auto& p : progress_inbox_) {
+    const bool ours = std::any_of(robots_.begin(), robots_.end(),
+                                  [&](const auto& r) { return r->description.robot_id == p.robot_id; });
+    if (!ours) continue;
+    auto& track = loggers_[p.logger_id];
+    auto& recorded = track.recorded[p.robot_id];
+    if (p.step > recorded || track.advanced == Clock::time_point{}) {
+      recorded = std::max(recorded, p.step);
+      track.advanced = Clock::now();
+      if (track.given_up) spdlog::info("logger {} records again; waiting for it again", p.logger_id);
+      track.given_up = false;
+    }
+  }
+}
+
+// Flow control: before publishing step k, every logger must have taken the
+// frames of each of our robots up to k - logger_window. A logger that takes
+// nothing for logger_timeout is given up (and waited for again once it moves).
+void SimServer::wait_for_loggers() {
+  if (config_.logger_window == 0 || loggers_.empty()) return;
+  auto lagging = [&] {
+    for (const auto& [id, track] : loggers_) {
+      if (track.given_up) continue;
+      for (const auto& [robot, recorded] : track.recorded)
+        if (step_ > recorded + config_.logger_window) return true;
+    }
+    return false;
+  };
+  if (!lagging()) return;
+  const auto start = Clock::now();
+  do {
+    signal_->wait(10ms);
+    take_record_progress();
+    const auto now = Clock::now();
+    for (auto& [id, track] : loggers_)
+      if (!track.given_up && now - track.advanced > std::chrono::duration<double>(config_.logger_timeout)) {
+        track.given_up = true;
+        spdlog::warn("logger {} took no frames for {} s; going on without waiting for it (its recording will have "
+                     "gaps)", id, config_.logger_timeout);
+        publish_event("logger_lost", "logger " + id + " silent for " + std::to_string(config_.logger_timeout) +
+                                         " s at step " + std::to_string(step_));
+      }
+    if (now - start > 5ms) {
+      handle_commands();
+      if (quit_) break;
+    }
+  } while (lagging());
+  ++logger_waits_;
+  logger_wait_s_ += std::chrono::duration<double>(Clock::now() - start).count();
+}
+
 void SimServer::run() {
   announce();
   if (config_.lockstep) wait_for_start();
@@ -484,6 +544,17 @@ void SimServer::run() {
                                            : "as fast as possible");
   pace_origin_ = Clock::now();
   pace_origin_step_ = 0;
+  // The loggers that said they are ready for our robots are waited for from
+  // step 0 on; others join the flow control with their first progress.
+  for (const auto& n : known_nodes_)
+    if (n.role == NodeRole::logger && n.state == NodeState::running)
+      for (const auto& robot : n.ready_for)
+        for (const auto& r : robots_)
+          if (r->description.robot_id == robot) {
+            auto& track = loggers_[n.node_id];
+            track.recorded.emplace(robot, 0);
+            track.advanced = Clock::now();
+          }
   const auto t0 = Clock::now();
   auto last_housekeeping = Clock::now() - 1s;
   while (!quit_ && (config_.steps == 0 || step_ < config_.steps)) {
@@ -492,6 +563,7 @@ void SimServer::run() {
     if (Clock::now() - last_housekeeping > 5ms || paused_) {
       handle_attach_requests();
       handle_commands();
+      take_record_progress();
       last_housekeeping = Clock::now();
     }
     if ((paused_ && !single_step_) || waiting_for_agents()) {
@@ -499,6 +571,8 @@ void SimServer::run() {
       continue;
     }
     single_step_ = false;
+    wait_for_loggers();
+    if (quit_) break;
     publish_sensors();
     collect_motors();
     apply_motors();
@@ -508,8 +582,9 @@ void SimServer::run() {
     pace();
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  spdlog::info("done: {} steps in {:.3f} s ({:.0f} steps/s), {} motor timeouts, {} resent frames", step_, wall,
-               wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_, resends_);
+  spdlog::info("done: {} steps in {:.3f} s ({:.0f} steps/s), {} motor timeouts, {} resent frames, waited {:.2f} s for "
+               "loggers ({} steps)", step_, wall, wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_,
+               resends_, logger_wait_s_, logger_waits_);
   publish_event("run_end", std::to_string(step_) + " steps");
   status_.progress(step_);
   status_.set_state(NodeState::stopped);

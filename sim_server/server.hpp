@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,11 @@ struct ServerConfig {
   uint32_t pose_interval = 1;    // publish each robot's body pose every k-th step; 0: never
   bool wait_on_detach = false;   // lockstep: a robot that lost its agent halts the world until one attaches
   uint64_t steps = 0;            // 0: until a quit command
+  // Flow control: never run more than this many steps ahead of what a logger
+  // has taken (0: off), so frames are lost only if a logger is silent for
+  // longer than logger_timeout, however short the writer history.
+  uint32_t logger_window = 256;
+  double logger_timeout = 5.0;   // [s] then go on without that logger (its recording gets gaps)
 
   // Reads the server's keys of the `sim` section (the worlds are the core's).
   static ServerConfig from_yaml(const config::Node& sim_section);
@@ -72,6 +78,8 @@ class SimServer {
   void take_motors(bool lockstep);
   void apply_motors();
   void pace();
+  void take_record_progress();
+  void wait_for_loggers();
   Robot* find_robot_for(const AttachRequest& request);
 
   dds::Participant& participant_;
@@ -88,6 +96,17 @@ class SimServer {
   StatusPublisher status_;
   std::unique_ptr<ParameterServer> params_;
   std::vector<NodeStatus> known_nodes_;
+  // Flow control: what each logger has taken of each of our robots.
+  struct LoggerTrack {
+    std::map<std::string, uint64_t> recorded;  // robot id -> newest step taken
+    std::chrono::steady_clock::time_point advanced;  // when it last took something
+    bool given_up = false;                     // silent too long: not waited for until it moves again
+  };
+  dds::Reader<RecordProgress> record_progress_;
+  std::vector<RecordProgress> progress_inbox_;
+  std::map<std::string, LoggerTrack> loggers_;  // logger id -> its progress
+  uint64_t logger_waits_ = 0;   // steps that waited for a logger
+  double logger_wait_s_ = 0;    // [s] spent waiting for loggers
 
   uint64_t step_ = 0;  // control steps done; monotonic across resets
   bool paused_ = false;

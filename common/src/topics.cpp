@@ -69,16 +69,18 @@ dds::Qos description() { return dds::Qos{}.reliable().transient_local().keep_las
 // moment after the writer saw it (discovery is asymmetric) still gets the
 // frames it missed. Readers keep everything until taken, so a logger that
 // stalls for a moment (a commit, a new table) loses nothing.
-// The history also bounds how long a reader may stall before a lost packet
-// can no longer be repaired: about 8 MiB per writer, 256..LPZ_FRAME_HISTORY
-// frames (default 4096: small frames 0.4 s at 10 kHz). Depth costs Cyclone
-// time on every write (1024 made the lockstep loop a third faster), but with
-// 1024 a logger sharing two busy cores with another run lost frames: losing
-// nothing comes first.
+// The history also bounds how far a reader may fall behind before a lost
+// packet can no longer be repaired. Servers keep loggers within that bound by
+// flow control (RecordProgress: a server runs at most sim.logger_window = 256
+// steps ahead of what every logger has taken), so the depth need not cover a
+// stall: 1024 frames by default (LPZ_FRAME_HISTORY, at least 256; and at most
+// about 8 MiB of payload). Depth is not free: Cyclone keeps about 4 KiB per
+// retained frame whatever its size and takes a page fault per write until the
+// history is full (measured with `lpz_pingpong write`: 16 MB for 4096 frames).
 dds::Qos frames(std::size_t values_per_frame) {
   static const std::size_t max_depth = [] {
     const char* env = std::getenv("LPZ_FRAME_HISTORY");
-    const long v = env && *env ? std::strtol(env, nullptr, 10) : 4096;
+    const long v = env && *env ? std::strtol(env, nullptr, 10) : 1024;
     return static_cast<std::size_t>(std::max(256L, v));
   }();
   const std::size_t bytes = values_per_frame * sizeof(double) + 64;

@@ -168,6 +168,12 @@ struct DriveStatus {
   std::string message;
 };
 
+struct RecordProgress {
+  std::string logger_id;
+  std::string robot_id;
+  uint64_t step = 0;  // every sensor and motor frame of the robot up to this step is taken
+};
+
 struct Event {
   std::string source_id;
   uint64_t step = 0;
@@ -194,6 +200,7 @@ inline constexpr const char* kParameterReplies = "lpz/parameter_replies";
 inline constexpr const char* kParameterChanges = "lpz/parameter_changes";
 inline constexpr const char* kSimCommands = "lpz/sim_commands";
 inline constexpr const char* kEvents = "lpz/events";
+inline constexpr const char* kRecordProgress = "lpz/record_progress";
 std::string sensors(std::string_view robot_id);    // "lpz/robot/<id>/sensors"
 std::string motors(std::string_view robot_id);     // "lpz/robot/<id>/motors"
 std::string pose(std::string_view robot_id);       // "lpz/robot/<id>/pose"
@@ -203,7 +210,7 @@ std::string internals(std::string_view agent_id);  // "lpz/agent/<id>/internals"
 // The QoS each topic uses, in one place so every process agrees.
 namespace qos {
 dds::Qos description();  // reliable, transient local, keep last 1 per instance
-dds::Qos frames(std::size_t values_per_frame = 16);  // writers: reliable, transient local, keep last 256..4096 (LPZ_FRAME_HISTORY)
+dds::Qos frames(std::size_t values_per_frame = 16);  // writers: reliable, transient local, keep last 256..1024 (LPZ_FRAME_HISTORY)
 dds::Qos frame_reader();  // readers: reliable, transient local, keep all
 dds::Qos status();       // reliable, transient local, keep last 1, liveliness
 dds::Qos commands();     // reliable, volatile, keep all

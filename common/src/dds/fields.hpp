@@ -19,6 +19,7 @@
   X(NodeStatus, node_status)                     \
   X(AttachRequest, attach_request)               \
   X(DriveStatus, drive_status)                   \
+  X(RecordProgress, record_progress)             \
   X(Event, event)
 
 #define LPZ_FIELDS_RobotDescription(F) \
@@ -43,4 +44,5 @@
       F(ready_for)
 #define LPZ_FIELDS_AttachRequest(F) F(agent_id) F(robot_id) F(robot_kind) F(take_over) F(detach)
 #define LPZ_FIELDS_DriveStatus(F) F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message)
+#define LPZ_FIELDS_RecordProgress(F) F(logger_id) F(robot_id) F(step)
 #define LPZ_FIELDS_Event(F) F(source_id) F(step) F(sim_time) F(kind) F(text)

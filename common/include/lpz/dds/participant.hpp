@@ -40,6 +40,7 @@ enum class TypeId {
   node_status,
   attach_request,
   drive_status,
+  record_progress,
   event,
 };
 
@@ -60,6 +61,7 @@ LPZ_DDS_TYPE_ID(SimCommand, sim_command);
 LPZ_DDS_TYPE_ID(NodeStatus, node_status);
 LPZ_DDS_TYPE_ID(AttachRequest, attach_request);
 LPZ_DDS_TYPE_ID(DriveStatus, drive_status);
+LPZ_DDS_TYPE_ID(RecordProgress, record_progress);
 LPZ_DDS_TYPE_ID(Event, event);
 #undef LPZ_DDS_TYPE_ID
 
