@@ -193,10 +193,13 @@ void Agent::answer(const SensorFrame& frame) {
     return;
   }
   for (Eigen::Index i = 0; i < x_.size(); ++i) x_[i] = frame.values[static_cast<std::size_t>(i)];
-  core_->step(x_, y_);
+  // The motors go out before the controller learns: the server steps its
+  // physics while we learn and publish the internals (bit-identical to step()).
+  core_->act(x_, y_);
   last_answer_.step = frame.step;
   last_answer_.values.assign(y_.data(), y_.data() + y_.size());
   motors_.write(last_answer_);
+  core_->finish_step();
   answered_any_ = true;
   ++steps_;
   last_sim_time_ = frame.sim_time;

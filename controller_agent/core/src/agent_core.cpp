@@ -61,6 +61,46 @@ void AgentCore::step(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot) {
   wiring_.wire_motors(y_ctrl_, y_robot);
 }
 
+void AgentCore::act(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot) {
+  if (!initialised_) throw std::logic_error("agent: act() before init()");
+  if (x_robot.size() != wiring_.robot_sensors())
+    throw std::invalid_argument("agent: got " + std::to_string(x_robot.size()) + " sensor values, the robot has " +
+                                std::to_string(wiring_.robot_sensors()));
+  if (y_robot.size() != wiring_.robot_motors()) y_robot.resize(wiring_.robot_motors());
+  ++steps_;
+  finish_pending_ = false;
+  if (!x_robot.allFinite()) {
+    y_robot.setZero();
+    report("agent: non-finite sensor values at step " + std::to_string(steps_) +
+           "; the controller skipped this step, motors 0");
+    return;
+  }
+  wiring_.wire_sensors(x_robot, x_ctrl_);
+  controller_->act(x_ctrl_, y_ctrl_);
+  if (!y_ctrl_.allFinite() || !controller_->state_finite()) {
+    controller_->reset();
+    ++resets_;
+    y_ctrl_.setZero();
+    y_robot.setZero();
+    report(std::string("agent: controller '") + controller_->kind() + "' became non-finite at step " +
+           std::to_string(steps_) + "; controller reset to its initial state, motors 0 for this step");
+    return;
+  }
+  wiring_.wire_motors(y_ctrl_, y_robot);
+  finish_pending_ = true;
+}
+
+void AgentCore::finish_step() {
+  if (!finish_pending_) return;
+  finish_pending_ = false;
+  controller_->finish_step();
+  if (controller_->state_finite()) return;
+  controller_->reset();
+  ++resets_;
+  report(std::string("agent: controller '") + controller_->kind() + "' became non-finite while learning at step " +
+         std::to_string(steps_) + "; controller reset to its initial state");
+}
+
 std::vector<ParamDecl> AgentCore::parameters() const {
   std::vector<ParamDecl> all = controller_->parameters();
   for (const ParamDecl& d : wiring_.parameters()) all.push_back(d);

@@ -160,6 +160,15 @@ void Controller::step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   on_step(x, y);
 }
 
+void Controller::act(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  if (!initialised_) throw std::logic_error(std::string(kind()) + ": act() before init()");
+  if (x.size() != n_)
+    throw std::invalid_argument(std::string(kind()) + ": act() got " + std::to_string(x.size()) +
+                                " sensor values, the controller was initialised with " + std::to_string(n_));
+  if (y.size() != m_) y.resize(m_);
+  on_act(x, y);
+}
+
 std::string Controller::known_parameters() const {
   std::string s;
   for (const auto& d : decls_) s += (s.empty() ? "" : ", ") + d.name;

@@ -30,6 +30,7 @@ Sos::Sos() {
 
 void Sos::on_init(Drand48& /*rng: Sos draws nothing*/) {
   const int n = n_, m = m_;
+  learn_pending_ = false;
   A_ = Eigen::MatrixXd::Identity(n, m);
   C_ = Eigen::MatrixXd::Identity(m, n) * init_feedback_;
   h_ = Eigen::VectorXd::Zero(m);
@@ -51,6 +52,17 @@ void Sos::on_init(Drand48& /*rng: Sos draws nothing*/) {
 }
 
 void Sos::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  on_act(x, y);
+  on_finish_step();
+}
+
+void Sos::on_finish_step() {
+  if (!learn_pending_) return;
+  learn_pending_ = false;
+  learn();
+}
+
+void Sos::on_act(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   if (s4avg_ > 1)
     x_smooth_ += (x - x_smooth_) * (1.0 / s4avg_);
   else
@@ -62,8 +74,7 @@ void Sos::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   la::tanh_into(y, wm_);
   y_buffer_.col(ring_index(t_, kBufferSize)) = y;
   ++t_;
-  if (t_ <= kBufferSize) return;
-  learn();  // the reference learns even with zero rates
+  learn_pending_ = t_ > kBufferSize;  // the reference learns even with zero rates
 }
 
 void Sos::learn() {

@@ -58,6 +58,7 @@ void Sox::on_parameter_set(const std::string& name) {
 
 void Sox::on_init(Drand48& /*rng: Sox draws nothing*/) {
   const int n = n_, m = m_;
+  learn_pending_ = false;
   A_ = Eigen::MatrixXd::Identity(n, m);
   C_ = Eigen::MatrixXd::Identity(m, n) * init_feedback_;
   // Reference quirk: S = 0.05 I is part of the model even when the extended model is off; it is
@@ -104,6 +105,17 @@ void Sox::on_init(Drand48& /*rng: Sox draws nothing*/) {
 }
 
 void Sox::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  on_act(x, y);
+  on_finish_step();
+}
+
+void Sox::on_finish_step() {
+  if (!learn_pending_) return;
+  learn_pending_ = false;
+  learn();
+}
+
+void Sox::on_act(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   // 1. smoothing and buffering
   if (s4avg_ > 1)
     x_smooth_ += (x - x_smooth_) * (1.0 / s4avg_);
@@ -117,9 +129,8 @@ void Sox::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   la::tanh_into(y, wm1_);
   y_buffer_.col(ring_index(t_, kBufferSize)) = y;
   ++t_;
-  // 3. learning once the buffer is full, after the output is computed
-  if (t_ <= kBufferSize) return;
-  if (epsC_ != 0 || epsA_ != 0) learn();
+  // 3. learning once the buffer is full, after the output is computed (in on_finish_step)
+  learn_pending_ = t_ > kBufferSize && (epsC_ != 0 || epsA_ != 0);
 }
 
 void Sox::compute_lplus() {

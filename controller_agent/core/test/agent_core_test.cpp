@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -193,6 +194,104 @@ TEST(AgentCore, StoreRestoreContinuesIdenticallyWithNoise) {
     x = xn;
     xb = xbn;
   }
+}
+
+// The shell sends the motors between act() and finish_step(): every kind must give exactly
+// what step() gives, motors and internals, with noise and learning.
+TEST(AgentCore, ActThenFinishStepIsBitIdenticalToStep) {
+  for (const char* kind : {"sox", "sos", "invertmotornstep", "dep", "sine"}) {
+    const std::string entry = std::string("  - id: a0\n    controller: {kind: ") + kind +
+                              "}\n    wiring: {kind: one_to_one, noise: colored, strength: 0.05, tau: 0.1}\n";
+    auto a = make_agent_core(agent_entry(entry), 9), b = make_agent_core(agent_entry(entry), 9);
+    a->init(2, 2);
+    b->init(2, 2);
+    TanhWorld world;
+    Eigen::VectorXd xa = x0_2d(), xb = x0_2d(), ya, yb, next(2), ia, ib;
+    for (int t = 0; t < 2000; ++t) {
+      a->step(xa, ya);
+      b->act(xb, yb);
+      ASSERT_TRUE(bit_equal(ya, yb)) << kind << " motors, step " << t;
+      b->finish_step();
+      a->internals(ia);
+      b->internals(ib);
+      ASSERT_TRUE(bit_equal(ia, ib)) << kind << " internals, step " << t;
+      world.advance(xa, ya, next);
+      xa = next;
+      world.advance(xb, yb, next);
+      xb = next;
+    }
+    EXPECT_GT(ya.cwiseAbs().maxCoeff(), 0.01) << kind << " moves";
+  }
+}
+
+// Sox learns in finish_step(): act() alone leaves the learned state as it was.
+TEST(AgentCore, SoxLearnsInFinishStep) {
+  auto agent = make_agent_core(agent_entry(kSoxEntry), 3);
+  agent->init(2, 2);
+  TanhWorld world;
+  Eigen::VectorXd x = x0_2d(), y, next(2), before, after_act, after_finish;
+  for (int t = 0; t < 50; ++t) {
+    agent->step(x, y);
+    world.advance(x, y, next);
+    x = next;
+  }
+  agent->internals(before);
+  agent->act(x, y);
+  agent->internals(after_act);
+  agent->finish_step();
+  agent->internals(after_finish);
+  const auto names = agent->internal_names();
+  const auto c00 = std::find(names.begin(), names.end(), "C[0,0]") - names.begin();
+  EXPECT_EQ(after_act(c00), before(c00)) << "act() must not learn";
+  EXPECT_NE(after_finish(c00), before(c00)) << "finish_step() learns";
+}
+
+// A controller whose learning (finish_step) turns its state non-finite at a chosen step.
+class PoisonLearner final : public Controller {
+ public:
+  explicit PoisonLearner(int poison_at) : poison_at_(poison_at) {
+    state_vector("w", &w_, true);
+    state_counter("t", &t_);
+  }
+  const char* kind() const override { return "poison_learner"; }
+
+ protected:
+  void on_init(Drand48&) override {
+    w_ = Eigen::VectorXd::Constant(m_, 0.5);
+    t_ = 0;
+  }
+  void on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) override {
+    on_act(x, y);
+    on_finish_step();
+  }
+  void on_act(const Eigen::VectorXd&, Eigen::VectorXd& y) override { y = w_; }
+  void on_finish_step() override {
+    if (++t_ == poison_at_) w_(0) = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  int poison_at_;
+  Eigen::VectorXd w_;
+  std::int64_t t_ = 0;
+};
+
+// A state that turns non-finite while learning is reset in finish_step(), reported once; the
+// motors already sent were finite, the next ones come from the reset state.
+TEST(AgentCore, NonFiniteLearningIsResetInFinishStep) {
+  AgentCore agent(std::make_unique<PoisonLearner>(3), Wiring(), 1);
+  std::vector<std::string> events;
+  agent.on_event = [&](const std::string& e) { events.push_back(e); };
+  agent.init(2, 2);
+  Eigen::VectorXd y;
+  for (int t = 1; t <= 5; ++t) {
+    agent.act(x0_2d(), y);
+    EXPECT_EQ(y, Eigen::VectorXd::Constant(2, 0.5)) << "step " << t;
+    agent.finish_step();
+    EXPECT_TRUE(agent.controller().state_finite()) << "step " << t;
+  }
+  EXPECT_EQ(agent.resets(), 1);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_NE(events[0].find("non-finite while learning at step 3"), std::string::npos) << events[0];
 }
 
 TEST(MakeAgentCore, ReadsTheExperimentEntry) {

@@ -32,6 +32,12 @@ class AgentCore {
   // Non-finite sensors, controller output or state: the controller is reset, the motors of
   // this step are 0, and on_event is called (std::cerr if no callback is set).
   void step(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot);
+  // step() in two halves, for a shell that sends the motors before the controller learns (less
+  // latency per step; bit-identical results): act() gives this step's motors, finish_step() lets
+  // the controller learn. A state that turns non-finite while learning resets the controller in
+  // finish_step() (this step's motors were already out, computed from a finite state).
+  void act(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot);
+  void finish_step();
   std::function<void(const std::string&)> on_event;
 
   // What the controller saw and answered in the last step (after wiring, before wiring back).
@@ -80,6 +86,7 @@ class AgentCore {
   std::int64_t steps_ = 0;
   int resets_ = 0;
   bool initialised_ = false;
+  bool finish_pending_ = false;  // act() ran the controller; finish_step() is due
 };
 
 // Builds an agent from an entry of the experiment's `agents:` list:

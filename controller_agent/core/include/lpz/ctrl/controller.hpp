@@ -43,6 +43,12 @@ class Controller {
   // entries (else std::invalid_argument); y is resized to n_motors if needed (no allocation
   // when it already has the size).
   void step(const Eigen::VectorXd& x, Eigen::VectorXd& y);
+  // The same step in two halves, for a shell that wants its motors out before the learning:
+  // act() computes y (same checks as step()), finish_step() then does the rest. act() followed
+  // by finish_step() is bit-identical to step(). Kinds that learn after acting, as the reference's
+  // Sox and Sos do, split there; the others do everything in act().
+  void act(const Eigen::VectorXd& x, Eigen::VectorXd& y);
+  void finish_step() { on_finish_step(); }
 
   const std::vector<ParamDecl>& parameters() const { return decls_; }
   bool has_parameter(const std::string& name) const;
@@ -93,6 +99,9 @@ class Controller {
   // Allocate and initialise the state (n_, m_ are set). Preallocate all workspaces here.
   virtual void on_init(Drand48& rng) = 0;
   virtual void on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) = 0;
+  // The halves of on_step (see act()); by default all of it happens in on_act.
+  virtual void on_act(const Eigen::VectorXd& x, Eigen::VectorXd& y) { on_step(x, y); }
+  virtual void on_finish_step() {}
   // Called after a parameter changed through set() or restore().
   virtual void on_parameter_set(const std::string& /*name*/) {}
   // Smallest dimensions the kind supports (Sox etc. need n, m >= 1).

@@ -18,6 +18,8 @@ class Sos final : public Controller {
  protected:
   void on_init(Drand48& rng) override;
   void on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) override;
+  void on_act(const Eigen::VectorXd& x, Eigen::VectorXd& y) override;  // smoothing, buffers, output
+  void on_finish_step() override;                                       // the learning step, if due
 
  private:
   void learn();
@@ -31,6 +33,7 @@ class Sos final : public Controller {
   la::InverseWorkspace work_;
   Eigen::MatrixXd Ct_, CCt_, Apinv_, upd_nm_, upd_mn_;
   la::PseudoInverse pinv_A_;
+  bool learn_pending_ = false;  // act() computed an output whose learning step is due
 };
 
 }  // namespace lpz::ctrl

@@ -27,6 +27,8 @@ class Sox final : public Controller {
  protected:
   void on_init(Drand48& rng) override;
   void on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) override;
+  void on_act(const Eigen::VectorXd& x, Eigen::VectorXd& y) override;  // smoothing, buffers, output
+  void on_finish_step() override;                                       // the learning step, if due
   void on_parameter_set(const std::string& name) override;
 
  private:
@@ -56,6 +58,7 @@ class Sox final : public Controller {
   Eigen::MatrixXd P_, Q_, PL_, PLQ_, QI_;
   la::InverseWorkspace inv_work_;
   la::PseudoInverse pinv_A_, pinv_L_;
+  bool learn_pending_ = false;  // act() computed an output whose learning step is due
 };
 
 }  // namespace lpz::ctrl
