@@ -180,6 +180,17 @@ bool Agent::sim_stopped() {
   return false;
 }
 
+// On the middleware's thread (the sensor reader's Signal handler).
+void Agent::on_sensors() {
+  std::lock_guard<std::mutex> lock(step_mutex_);
+  inbox_.clear();
+  sensors_.take(inbox_);
+  if (!robot_.lockstep && inbox_.size() > 1) inbox_.erase(inbox_.begin(), inbox_.end() - 1);  // newest only
+  for (const auto& frame : inbox_) answer(frame);
+  if (finish_pending_) signal_->notify();  // our thread learns and publishes the internals
+}
+
+// Caller holds step_mutex_.
 void Agent::answer(const SensorFrame& frame) {
   if (answered_any_ && frame.step == last_answer_.step) {
     motors_.write(last_answer_);  // the server resent the frame: same answer, no second learning step
@@ -189,9 +200,10 @@ void Agent::answer(const SensorFrame& frame) {
   if (frame.step < drive_since_) return;                        // from before we drove it
   if (frame.values.size() != static_cast<std::size_t>(x_.size())) {
     log_->warn("sensor frame of {} has {} values, the robot announced {}; ignored", frame.robot_id,
-                 frame.values.size(), x_.size());
+               frame.values.size(), x_.size());
     return;
   }
+  learn_pending();  // the previous step's learning comes first
   for (Eigen::Index i = 0; i < x_.size(); ++i) x_[i] = frame.values[static_cast<std::size_t>(i)];
   // The motors go out before the controller learns: the server steps its
   // physics while we learn and publish the internals (bit-identical to step()).
@@ -199,18 +211,48 @@ void Agent::answer(const SensorFrame& frame) {
   last_answer_.step = frame.step;
   last_answer_.values.assign(y_.data(), y_.data() + y_.size());
   motors_.write(last_answer_);
-  core_->finish_step();
   answered_any_ = true;
   ++steps_;
   last_sim_time_ = frame.sim_time;
-  if (core_->internals_interval > 0 && frame.step % static_cast<uint64_t>(core_->internals_interval) == 0) {
-    core_->internals(internals_values_);
-    internals_frame_.step = frame.step;
-    internals_frame_.sim_time = frame.sim_time;
-    internals_frame_.values.assign(internals_values_.data(), internals_values_.data() + internals_values_.size());
-    internals_.write(internals_frame_);
+  finish_pending_ = true;
+  pending_step_ = frame.step;
+  pending_time_ = frame.sim_time;
+}
+
+// Caller holds step_mutex_: the learning half of the step acted on last; its
+// internals are queued for publish().
+void Agent::learn_pending() {
+  if (!finish_pending_) return;
+  finish_pending_ = false;
+  core_->finish_step();
+  progress_step_ = pending_step_ + 1;
+  if (core_->internals_interval <= 0 || pending_step_ % static_cast<uint64_t>(core_->internals_interval) != 0) return;
+  core_->internals(internals_values_);
+  if (internals_out_.size() <= internals_count_) internals_out_.push_back(internals_frame_);
+  InternalsFrame& f = internals_out_[internals_count_++];
+  f.agent_id = config_.id;
+  f.step = pending_step_;
+  f.sim_time = pending_time_;
+  f.values.assign(internals_values_.data(), internals_values_.data() + internals_values_.size());
+}
+
+// Our thread: learn what is pending, then write the queued internals without
+// the lock. Returns whether a step was learned or published.
+bool Agent::publish() {
+  std::size_t count = 0;
+  uint64_t progress = 0;
+  {
+    std::lock_guard<std::mutex> lock(step_mutex_);
+    if (!finish_pending_ && internals_count_ == 0) return false;
+    learn_pending();
+    std::swap(internals_out_, internals_writing_);
+    count = internals_count_;
+    internals_count_ = 0;
+    progress = progress_step_;
   }
-  status_.progress(frame.step + 1);
+  for (std::size_t i = 0; i < count; ++i) internals_.write(internals_writing_[i]);
+  if (progress > 0) status_.progress(progress);
+  return true;
 }
 
 void Agent::run(const std::atomic<bool>& stop) {
@@ -235,7 +277,9 @@ void Agent::run(const std::atomic<bool>& stop) {
   y_.setZero(static_cast<Eigen::Index>(robot_.motor_names.size()));
   internals_values_.setZero(core_->internal_count());
 
-  sensors_ = participant_.create_reader<SensorFrame>(topic::sensors(robot_.robot_id), qos::frame_reader(), signal_);
+  sensor_signal_ = std::make_shared<dds::Signal>();
+  sensors_ =
+      participant_.create_reader<SensorFrame>(topic::sensors(robot_.robot_id), qos::frame_reader(), sensor_signal_);
   // The lease lets the server notice within half a second that we died (SIGKILL included).
   motors_ = participant_.create_writer<MotorFrame>(topic::motors(robot_.robot_id),
                                                    qos::frames().lease(std::chrono::milliseconds(500)));
@@ -261,21 +305,32 @@ void Agent::run(const std::atomic<bool>& stop) {
   wait_for_readers(stop);
   status_.set_state(NodeState::running);
 
+  // From here frames are answered as they arrive (on_sensors, on the
+  // middleware's thread); the handler goes before the members it uses.
+  struct HandlerGuard {
+    dds::Signal& signal;
+    ~HandlerGuard() { signal.set_handler(nullptr); }
+  } guard{*sensor_signal_};
+  sensor_signal_->set_handler([this] { on_sensors(); });
+  on_sensors();  // frames that came before the handler
+
   auto last_housekeeping = Clock::now();
   while (!stop) {
     signal_->wait(100ms);
-    inbox_.clear();
-    sensors_.take(inbox_);
-    if (!robot_.lockstep && inbox_.size() > 1) inbox_.erase(inbox_.begin(), inbox_.end() - 1);  // newest only
-    for (const auto& frame : inbox_) answer(frame);
-    // Parameters, drive state, the server's status: every 5 ms, off the hot path.
-    if (inbox_.empty() || Clock::now() - last_housekeeping > 5ms) {
+    const bool stepping = publish();
+    // Parameters, drive state, the server's status: every 5 ms while frames
+    // come, at once otherwise. Under the lock (they touch the controller and
+    // the answer state); what they write is small and rare.
+    if (!stepping || Clock::now() - last_housekeeping > 5ms) {
+      std::lock_guard<std::mutex> lock(step_mutex_);
       params_->poll();
       if (!still_driving()) break;
       if (sim_stopped()) break;
       last_housekeeping = Clock::now();
     }
   }
+  sensor_signal_->set_handler(nullptr);
+  publish();  // the last step's learning and internals
   if (!stop_reason_.empty()) log_->info("{}; {} steps answered", stop_reason_, steps_);
   if (stop_reason_.rfind("robot", 0) != 0)
     attach_.write(AttachRequest{config_.id, robot_.robot_id, "", false, true});  // let the robot go

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <set>
 
 #include <spdlog/logger.h>
@@ -48,7 +49,17 @@ class Agent {
   RobotDescription find_robot(const std::atomic<bool>& stop);
   void attach(const RobotDescription& robot, const std::atomic<bool>& stop);
   void wait_for_readers(const std::atomic<bool>& stop);
+  // Answering runs on the middleware's thread as a frame arrives (on_sensors:
+  // the controller acts, the motors go out); the agent's own thread then lets
+  // the controller learn (learn_pending) and writes the internals (publish).
+  // step_mutex_ orders them, so step k's learning always precedes step k+1's
+  // action. Nothing but the motors is written on the middleware's thread, and
+  // nothing is written while step_mutex_ is held by our thread: a write that
+  // waits for acknowledgements needs the middleware's thread free.
+  void on_sensors();
   void answer(const SensorFrame& frame);
+  void learn_pending();
+  bool publish();
   bool still_driving();
   void request_attach();
   std::vector<Parameter> parameters() const;
@@ -77,6 +88,14 @@ class Agent {
   InternalsFrame internals_frame_;
   Eigen::VectorXd x_, y_, internals_values_;
   std::vector<SensorFrame> inbox_;
+  std::shared_ptr<dds::Signal> sensor_signal_;  // the sensor reader's: its handler answers
+  std::mutex step_mutex_;        // the controller and the answer state: middleware thread vs ours
+  bool finish_pending_ = false;  // a step acted on, not yet learned
+  uint64_t pending_step_ = 0;
+  double pending_time_ = 0;
+  std::vector<InternalsFrame> internals_out_, internals_writing_;  // learned, to be written by our thread
+  std::size_t internals_count_ = 0;  // used entries of internals_out_ (their buffers are reused)
+  uint64_t progress_step_ = 0;
   uint64_t steps_ = 0;
   std::string stop_reason_;
   std::unique_ptr<ParameterServer> params_;

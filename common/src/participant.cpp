@@ -14,7 +14,16 @@ std::chrono::microseconds Signal::default_spin() {
   return spin;
 }
 
+void Signal::set_handler(std::function<void()> handler) {
+  std::lock_guard<std::mutex> lock(handler_mutex_);
+  handler_ = std::move(handler);
+}
+
 void Signal::notify() {
+  {
+    std::lock_guard<std::mutex> lock(handler_mutex_);
+    if (handler_) handler_();
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     generation_.fetch_add(1, std::memory_order_release);

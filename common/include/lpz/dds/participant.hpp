@@ -80,8 +80,16 @@ class Signal {
   bool wait(std::chrono::nanoseconds timeout);
   // The most wait() ever spins; default LPZ_SPIN_US, else 0 (never spin).
   void set_spin(std::chrono::microseconds spin) { spin_ = spin; }
+  // A handler runs inside notify(), on the middleware's thread, before any
+  // waiter wakes: answering there saves the hand-over to another thread (the
+  // way ddsperf's pong answers in its listener). It may take from its readers
+  // and write to other topics; it must be short and must not wait. An empty
+  // handler removes it; set_handler returns once no call is running.
+  void set_handler(std::function<void()> handler);
 
  private:
+  std::mutex handler_mutex_;  // guards handler_ and serialises its calls
+  std::function<void()> handler_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::atomic<uint64_t> generation_{0};
