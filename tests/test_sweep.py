@@ -218,6 +218,11 @@ class Isolation(SweepTest):
                     np.testing.assert_array_equal(rec[source][:, columns], alone[source][:, columns],
                                                   f"{label} {run.run_id} {source}")
                 self.assertEqual(counters(outs[label], run.run_id), [(0, 0, 0)] * len(rec))
+            # a batch's agents share one process: each run keeps its own agent's lines of its log
+            with open(os.path.join(outs["batch"], run.run_id, "agent_sox0.log")) as f:
+                log = f.read()
+            self.assertIn("400 steps answered", log)
+            self.assertEqual(log.count("steps answered"), 1, "only this run's agent")
         # separate runs at the same time had their own domains
         domains = {domain_of(outs["separate"], r.run_id) for r in runs}
         self.assertEqual(len(domains), 2)

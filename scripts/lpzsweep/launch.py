@@ -12,6 +12,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import run_experiment  # noqa: E402  (scripts/run_experiment.py: where the executables are)
 
 PIDS_FILE = "pids"
+AGENTS = "agents"  # the process of a batch's agents, when they share one
 LOGGER_LOST_FRAMES = "exited with 5"  # logger_service: frames were missing
 GRACE = 15.0  # [s] for the agents and the logger to finish after the sim_server did
 
@@ -36,16 +37,22 @@ class Outcome:
 class ProcessSet:
     """logger, agents, sim for one experiment file in one DDS domain; logs in work_dir."""
 
-    def __init__(self, exe, config_file, agent_ids, work_dir, domain, timeout, vendor=None):
+    def __init__(self, exe, config_file, agent_ids, work_dir, domain, timeout, vendor=None, one_agent_process=False):
         self.work_dir = work_dir
         self.start = time.time()
         self.deadline = self.start + timeout
         self.sim_done_at = None
         common = ["--config", config_file, "--domain", str(domain.id)] + (["--dds", vendor] if vendor else [])
         self.procs = {"logger_service": self._spawn("logger_service", [exe["logger_service"]] + common, domain)}
-        for agent in agent_ids:
-            self.procs["agent_" + agent] = self._spawn("agent_" + agent, [exe["controller_agent"]] + common
-                                                       + ["--agent", agent], domain)
+        if one_agent_process and len(agent_ids) > 1:
+            # A batch's agents share one process and DDS participant (controller_agent --agent a --agent b ...):
+            # many worlds on few cores. Its log tags every line with the agent's id (see agent_log).
+            self.procs[AGENTS] = self._spawn(AGENTS, [exe["controller_agent"]] + common
+                                             + [x for a in agent_ids for x in ("--agent", a)], domain)
+        else:
+            for agent in agent_ids:
+                self.procs["agent_" + agent] = self._spawn("agent_" + agent, [exe["controller_agent"]] + common
+                                                           + ["--agent", agent], domain)
         self.procs["sim_server"] = self._spawn("sim_server", [exe["sim_server"]] + common, domain)
         self._write_pids()
 
@@ -104,6 +111,15 @@ class ProcessSet:
 
     def error_line(self, name):
         return error_line(self.log_text(name))
+
+
+def agent_log(text, agent_id):
+    """One agent's lines of a shared agent process's log: its own ("[id]") and the process's that name it."""
+    own = f"[{agent_id}]"
+    lines = [l for l in text.splitlines(keepends=True)
+             if own in l or (("[agents]" in l or l.startswith("controller_agent:")) and f" {agent_id} " in l
+                             or l.startswith(f"controller_agent: {agent_id}:"))]
+    return "".join(lines)
 
 
 def error_line(text):

@@ -187,7 +187,7 @@ class Scheduler:
         build.write(config, config_file)
         agent_ids = [a["id"] for a in config.get("agents") or []]
         unit.procs = launch.ProcessSet(self.exe, config_file, agent_ids, unit.work_dir, unit.domain,
-                                       self.sweep.timeout, self.vendor)
+                                       self.sweep.timeout, self.vendor, one_agent_process=unit.batched)
         return True
 
     def _finish(self, unit, outcome, progress):
@@ -247,8 +247,15 @@ class Scheduler:
             if name in ("sim_server.log", "logger_service.log", "batch.yaml"):
                 shutil.copy(os.path.join(unit.work_dir, name), run_dir)
         batch_agent = next(k for k in renames if k.startswith("a"))
-        shutil.copy(os.path.join(unit.work_dir, f"agent_{batch_agent}.log"),
-                    os.path.join(run_dir, f"agent_{renames[batch_agent]}.log"))
+        own_log = os.path.join(unit.work_dir, f"agent_{batch_agent}.log")
+        run_log = os.path.join(run_dir, f"agent_{renames[batch_agent]}.log")
+        if os.path.exists(own_log):
+            shutil.copy(own_log, run_log)
+        else:  # the batch's agents shared one process: this agent's lines of its log
+            with open(os.path.join(unit.work_dir, launch.AGENTS + ".log"), errors="replace") as f:
+                text = launch.agent_log(f.read(), batch_agent)
+            with open(run_log, "w") as f:
+                f.write(text)
         with open(os.path.join(run_dir, "batch.txt"), "w") as f:
             f.write(f"ran as world w{i} (robot r{i}, agent a{i}) of a batch of {len(unit.runs)}: "
                     + " ".join(r.run_id for r in unit.runs) + "\n")
