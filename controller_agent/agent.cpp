@@ -180,8 +180,14 @@ bool Agent::sim_stopped() {
   return false;
 }
 
-// On the middleware's thread (the sensor reader's Signal handler).
+// On the middleware's thread (the sensor reader's Signal handler), the only
+// thread that ever takes from the sensor reader: Fast DDS calls it holding
+// the reader's locks, and a take from another thread meanwhile can deadlock
+// inside Fast DDS (seen). Until the agent is ready it leaves the frames in the
+// reader; the next arrival (the server resends an unanswered frame every
+// 0.1 s) finds them.
 void Agent::on_sensors() {
+  if (!answering_) return;
   std::lock_guard<std::mutex> lock(step_mutex_);
   inbox_.clear();
   sensors_.take(inbox_);
@@ -277,7 +283,14 @@ void Agent::run(const std::atomic<bool>& stop) {
   y_.setZero(static_cast<Eigen::Index>(robot_.motor_names.size()));
   internals_values_.setZero(core_->internal_count());
 
+  // The handler is there before the reader, so every arrival runs it (it
+  // answers once answering_ is set); it goes before the members it uses.
   sensor_signal_ = std::make_shared<dds::Signal>();
+  struct HandlerGuard {
+    dds::Signal& signal;
+    ~HandlerGuard() { signal.set_handler(nullptr); }
+  } guard{*sensor_signal_};
+  sensor_signal_->set_handler([this] { on_sensors(); });
   sensors_ =
       participant_.create_reader<SensorFrame>(topic::sensors(robot_.robot_id), qos::frame_reader(), sensor_signal_);
   // The lease lets the server notice within half a second that we died (SIGKILL included).
@@ -303,16 +316,10 @@ void Agent::run(const std::atomic<bool>& stop) {
 
   if (!attached_already) attach(robot_, stop);
   wait_for_readers(stop);
+  answering_ = true;  // before we say running: the server's first frame follows that
   status_.set_state(NodeState::running);
 
-  // From here frames are answered as they arrive (on_sensors, on the
-  // middleware's thread); the handler goes before the members it uses.
-  struct HandlerGuard {
-    dds::Signal& signal;
-    ~HandlerGuard() { signal.set_handler(nullptr); }
-  } guard{*sensor_signal_};
-  sensor_signal_->set_handler([this] { on_sensors(); });
-  on_sensors();  // frames that came before the handler
+  // From here frames are answered as they arrive (on_sensors, on the middleware's thread).
 
   auto last_housekeeping = Clock::now();
   while (!stop) {

@@ -53,7 +53,8 @@ class Agent {
   // the controller acts, the motors go out); the agent's own thread then lets
   // the controller learn (learn_pending) and writes the internals (publish).
   // step_mutex_ orders them, so step k's learning always precedes step k+1's
-  // action. Nothing but the motors is written on the middleware's thread, and
+  // action. Only the handler takes from the sensor reader (Fast DDS holds the
+  // reader's locks while it calls it; a take from another thread can deadlock). Nothing but the motors is written on the middleware's thread, and
   // nothing is written while step_mutex_ is held by our thread: a write that
   // waits for acknowledgements needs the middleware's thread free.
   void on_sensors();
@@ -90,6 +91,7 @@ class Agent {
   std::vector<SensorFrame> inbox_;
   std::shared_ptr<dds::Signal> sensor_signal_;  // the sensor reader's: its handler answers
   std::mutex step_mutex_;        // the controller and the answer state: middleware thread vs ours
+  std::atomic<bool> answering_{false};  // ready: the handler answers frames
   bool finish_pending_ = false;  // a step acted on, not yet learned
   uint64_t pending_step_ = 0;
   double pending_time_ = 0;
