@@ -33,32 +33,17 @@ void AgentCore::report(const std::string& message) {
     std::cerr << message << std::endl;
 }
 
+// act() then the learning half; a state that turns non-finite while learning
+// zeroes this step's motors here (the shell's finish_step() cannot: its motors are out).
 void AgentCore::step(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot) {
-  if (!initialised_) throw std::logic_error("agent: step() before init()");
-  if (x_robot.size() != wiring_.robot_sensors())
-    throw std::invalid_argument("agent: got " + std::to_string(x_robot.size()) + " sensor values, the robot has " +
-                                std::to_string(wiring_.robot_sensors()));
-  if (y_robot.size() != wiring_.robot_motors()) y_robot.resize(wiring_.robot_motors());
-  ++steps_;
-  if (!x_robot.allFinite()) {
-    // never feed NaN/Inf into the learning state
-    y_robot.setZero();
-    report("agent: non-finite sensor values at step " + std::to_string(steps_) +
-           "; the controller skipped this step, motors 0");
-    return;
-  }
-  wiring_.wire_sensors(x_robot, x_ctrl_);
-  controller_->step(x_ctrl_, y_ctrl_);
-  if (!y_ctrl_.allFinite() || !controller_->state_finite()) {
-    controller_->reset();
-    ++resets_;
-    y_ctrl_.setZero();
-    y_robot.setZero();
-    report(std::string("agent: controller '") + controller_->kind() + "' became non-finite at step " +
-           std::to_string(steps_) + "; controller reset to its initial state, motors 0 for this step");
-    return;
-  }
-  wiring_.wire_motors(y_ctrl_, y_robot);
+  act(x_robot, y_robot);
+  if (!finish_pending_) return;
+  finish_pending_ = false;
+  controller_->finish_step();
+  if (controller_->state_finite()) return;
+  reset_controller("at step", "motors 0 for this step");
+  y_ctrl_.setZero();
+  y_robot.setZero();
 }
 
 void AgentCore::act(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot) {
@@ -78,12 +63,9 @@ void AgentCore::act(const Eigen::VectorXd& x_robot, Eigen::VectorXd& y_robot) {
   wiring_.wire_sensors(x_robot, x_ctrl_);
   controller_->act(x_ctrl_, y_ctrl_);
   if (!y_ctrl_.allFinite() || !controller_->state_finite()) {
-    controller_->reset();
-    ++resets_;
+    reset_controller("at step", "motors 0 for this step");
     y_ctrl_.setZero();
     y_robot.setZero();
-    report(std::string("agent: controller '") + controller_->kind() + "' became non-finite at step " +
-           std::to_string(steps_) + "; controller reset to its initial state, motors 0 for this step");
     return;
   }
   wiring_.wire_motors(y_ctrl_, y_robot);
@@ -94,11 +76,15 @@ void AgentCore::finish_step() {
   if (!finish_pending_) return;
   finish_pending_ = false;
   controller_->finish_step();
-  if (controller_->state_finite()) return;
+  if (!controller_->state_finite()) reset_controller("while learning at step", "");
+}
+
+void AgentCore::reset_controller(const std::string& when, const std::string& consequence) {
   controller_->reset();
   ++resets_;
-  report(std::string("agent: controller '") + controller_->kind() + "' became non-finite while learning at step " +
-         std::to_string(steps_) + "; controller reset to its initial state");
+  report(std::string("agent: controller '") + controller_->kind() + "' became non-finite " + when + " " +
+         std::to_string(steps_) + "; controller reset to its initial state" +
+         (consequence.empty() ? "" : ", " + consequence));
 }
 
 std::vector<ParamDecl> AgentCore::parameters() const {

@@ -20,15 +20,7 @@ using test::run;
 using test::sensors_of;
 using test::world_from;
 
-// The one movable obstacle of a world (tests put exactly one in).
-btRigidBody* movable_obstacle(World& w) {
-  auto& objects = w.state().scene.dynamics().getCollisionObjectArray();
-  for (int i = 0; i < objects.size(); ++i) {
-    auto* body = btRigidBody::upcast(objects[i]);
-    if (body && body->getInvMass() > 0 && body->getUserIndex() == 0) return body;
-  }
-  return nullptr;
-}
+using test::movable_obstacle;
 
 TEST(Materials, CombineAsTheReference) {
   const ContactParams c = combine(Material::plastic(), Material::rubber(50));

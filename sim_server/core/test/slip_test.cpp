@@ -21,14 +21,7 @@ using test::world_from;
 
 constexpr double kG = 9.81;
 
-btRigidBody* movable_obstacle(World& w) {
-  auto& objects = w.state().scene.dynamics().getCollisionObjectArray();
-  for (int i = 0; i < objects.size(); ++i) {
-    auto* body = btRigidBody::upcast(objects[i]);
-    if (body && body->getInvMass() > 0 && body->getUserIndex() == 0) return body;
-  }
-  return nullptr;
-}
+using test::movable_obstacle;
 
 std::string material(const std::string& preset, double slip) {
   return "{preset: " + preset + ", slip: " + std::to_string(slip) + "}";

@@ -6,6 +6,7 @@
 
 #include "lpz/config.hpp"
 #include "lpz/sim/world.hpp"
+#include "lpz/sim/world_state.hpp"
 
 namespace lpz::sim::test {
 
@@ -32,6 +33,16 @@ inline void set(World& w, std::size_t robot, std::vector<double> y) { w.set_moto
 inline void run(World& w, double seconds) {
   const auto steps = static_cast<long>(seconds / (w.params().step_size * w.params().control_interval) + 0.5);
   for (long i = 0; i < steps; ++i) w.step();
+}
+
+// The one movable obstacle of a world (tests put exactly one in).
+inline btRigidBody* movable_obstacle(World& w) {
+  auto& objects = w.state().scene.dynamics().getCollisionObjectArray();
+  for (int i = 0; i < objects.size(); ++i) {
+    auto* body = btRigidBody::upcast(objects[i]);
+    if (body && body->getInvMass() > 0 && body->getUserIndex() == 0) return body;
+  }
+  return nullptr;
 }
 
 inline std::string source_path(const std::string& relative) { return std::string(LPZ_SOURCE_DIR) + "/" + relative; }

@@ -77,6 +77,7 @@ class AgentCore {
 
  private:
   void report(const std::string& message);
+  void reset_controller(const std::string& when, const std::string& consequence);
 
   std::unique_ptr<Controller> controller_;
   Wiring wiring_;
