@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 namespace lpz::server {
@@ -480,6 +481,14 @@ void SimServer::pace() {
   std::this_thread::sleep_until(target);
 }
 
+// The lowest step taken over every logger not given up and every robot it records (max: none to wait for).
+void SimServer::update_logger_floor() {
+  logger_floor_ = std::numeric_limits<uint64_t>::max() - config_.logger_window;
+  for (const auto& [id, track] : loggers_)
+    if (!track.given_up)
+      for (const auto& [robot, recorded] : track.recorded) logger_floor_ = std::min(logger_floor_, recorded);
+}
+
 void SimServer::take_record_progress() {
   progress_inbox_.clear();
   record_progress_.take(progress_inbox_);
@@ -496,20 +505,18 @@ void SimServer::take_record_progress() {
       track.given_up = false;
     }
   }
+  update_logger_floor();
 }
 
 // Flow control: before publishing step k, every logger must have taken the
 // frames of each of our robots up to k - logger_window. A logger that takes
 // nothing for logger_timeout is given up (and waited for again once it moves).
 void SimServer::wait_for_loggers() {
-  if (config_.logger_window == 0 || loggers_.empty()) return;
+  // The hot path: one comparison with the lowest step any logger still waited for has taken.
+  if (config_.logger_window == 0 || step_ <= logger_floor_ + config_.logger_window) return;
   auto lagging = [&] {
-    for (const auto& [id, track] : loggers_) {
-      if (track.given_up) continue;
-      for (const auto& [robot, recorded] : track.recorded)
-        if (step_ > recorded + config_.logger_window) return true;
-    }
-    return false;
+    update_logger_floor();
+    return step_ > logger_floor_ + config_.logger_window;
   };
   if (!lagging()) return;
   const auto start = Clock::now();
@@ -555,6 +562,7 @@ void SimServer::run() {
             track.recorded.emplace(robot, 0);
             track.advanced = Clock::now();
           }
+  update_logger_floor();
   const auto t0 = Clock::now();
   auto last_housekeeping = Clock::now() - 1s;
   while (!quit_ && (config_.steps == 0 || step_ < config_.steps)) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -79,6 +80,7 @@ class SimServer {
   void apply_motors();
   void pace();
   void take_record_progress();
+  void update_logger_floor();
   void wait_for_loggers();
   Robot* find_robot_for(const AttachRequest& request);
 
@@ -105,6 +107,7 @@ class SimServer {
   dds::Reader<RecordProgress> record_progress_;
   std::vector<RecordProgress> progress_inbox_;
   std::map<std::string, LoggerTrack> loggers_;  // logger id -> its progress
+  uint64_t logger_floor_ = std::numeric_limits<uint64_t>::max() / 2;  // lowest step taken (update_logger_floor)
   uint64_t logger_waits_ = 0;   // steps that waited for a logger
   double logger_wait_s_ = 0;    // [s] spent waiting for loggers
 
