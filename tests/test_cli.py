@@ -2,8 +2,10 @@
 sim_server, controller_agent (and logger_service) as processes on loopback,
 lpz as a separate process talking to them (docs/cli.md)."""
 
+import ctypes
 import fcntl
 import os
+import platform
 import pty
 import re
 import select
@@ -354,7 +356,8 @@ class Console(CliTest):
         env = dict(os.environ, HOME=self.tmp, TERM="dumb")
         master, slave = pty.openpty()
         # The terminal becomes the console's controlling terminal, so that Ctrl-C is a SIGINT as in a shell.
-        p = subprocess.Popen([LPZ, "--config", self.path, "console"], stdin=slave, stdout=slave, stderr=slave,
+        # The console runs on Fast DDS, whose threads take signals (Cyclone's block them): see the tgkill below.
+        p = subprocess.Popen([LPZ, "--config", self.path, "--dds", "fastdds", "console"], stdin=slave, stdout=slave, stderr=slave,
                              env=env, start_new_session=True,
                              preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
         os.close(slave)
@@ -376,6 +379,11 @@ class Console(CliTest):
             transcript.append(text)
             return text
 
+        def takes_sigint(thread):
+            with open(f"/proc/{p.pid}/task/{thread}/status") as f:
+                blocked = int(re.search(r"SigBlk:\s*([0-9a-f]+)", f.read()).group(1), 16)
+            return not blocked & (1 << (signal.SIGINT - 1))
+
         def send(keys):
             os.write(master, keys.encode())
 
@@ -395,8 +403,17 @@ class Console(CliTest):
             self.assertIn("stored", until(r"lpz> "))
             send(f"load sox0 {path}\r")
             self.assertIn("loaded", until(r"lpz> "))
-            send("sho\x03")  # Ctrl-C drops the line
-            until(r"\^C")
+            for _ in range(20):  # Ctrl-C drops the line, however soon after the prompt it comes
+                send("sho\x03")
+                until(r"\^C\r?\n(\r)?lpz> ")
+            # A SIGINT that the kernel gives to one of the middleware's threads drops the line too.
+            send("sho")
+            until(r"sho")
+            threads = [int(t) for t in os.listdir(f"/proc/{p.pid}/task") if int(t) != p.pid and takes_sigint(t)]
+            self.assertTrue(threads, "Fast DDS runs threads that could be given a Ctrl-C")
+            tgkill = {"x86_64": 234, "aarch64": 131}[platform.machine()]  # Python has no tgkill
+            self.assertEqual(ctypes.CDLL(None, use_errno=True).syscall(tgkill, p.pid, threads[-1], signal.SIGINT), 0)
+            until(r"\^C\r?\n(\r)?lpz> ")
             send("help\r")
             self.assertIn("set [NODE] NAME=VALUE", until(r"lpz> "))
             send("bogus\r")

@@ -1,7 +1,9 @@
 #include "line_reader.hpp"
 
+#include <poll.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -39,10 +41,12 @@ class TerminalReader : public LineReader {
     rl_readline_name = "lpz";  // for conditional settings in ~/.inputrc
     rl_attempted_completion_function = &TerminalReader::complete;
     rl_basic_word_break_characters = const_cast<char*>(" \t\n\"'");
-    // Ctrl-C drops the line being typed, as in a shell, instead of leaving:
-    // our SIGINT handler (session.hpp) sets the flag, readline calls the hook.
+    // Ctrl-C drops the line being typed, as in a shell, instead of leaving.
+    // Our SIGINT handler (interrupt.hpp) sets the flag and wakes the pipe that
+    // getc waits on beside the terminal: readline's own wait would miss a
+    // signal taken by a middleware thread or one that came just before it.
     rl_catch_signals = 0;
-    rl_signal_event_hook = &TerminalReader::on_signal;
+    rl_getc_function = &TerminalReader::getc;
     using_history();
     stifle_history(1000);
     if (!history_file_.empty()) read_history(history_file_.c_str());
@@ -68,13 +72,36 @@ class TerminalReader : public LineReader {
   bool interactive() const override { return true; }
 
  private:
-  static int on_signal() {
-    if (!g_interrupted.exchange(false)) return 0;
+  // The next key, dropping the line on each Ctrl-C met while waiting for it.
+  static int getc(FILE* stream) {
+    const int fd = ::fileno(stream);
+    for (;;) {
+      if (g_interrupted.exchange(false)) drop_line();
+      pollfd waits[2] = {{fd, POLLIN, 0}, {interrupt_fd(), POLLIN, 0}};
+      if (::poll(waits, waits[1].fd >= 0 ? 2 : 1, -1) < 0) {
+        if (errno == EINTR) continue;
+        return EOF;
+      }
+      if (waits[1].revents & POLLIN) {
+        char drain[64];
+        while (::read(waits[1].fd, drain, sizeof drain) > 0) {
+        }
+        continue;  // the flag is looked at first
+      }
+      if (waits[0].revents == 0) continue;
+      unsigned char key;
+      const ssize_t n = ::read(fd, &key, 1);
+      if (n == 1) return key;
+      if (n < 0 && errno == EINTR) continue;
+      return EOF;  // end of the terminal, or it is gone (POLLHUP)
+    }
+  }
+
+  static void drop_line() {
     rl_replace_line("", 0);
-    std::fputs("^C\n", stdout);
+    std::fputs("^C\n", rl_outstream ? rl_outstream : stdout);
     rl_on_new_line();
     rl_redisplay();
-    return 0;
   }
 
   static char** complete(const char* text, int start, int /*end*/) {

@@ -1,5 +1,6 @@
 #include "session.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -9,10 +10,24 @@ namespace lpz::cli {
 std::atomic<bool> g_interrupted{false};
 
 namespace {
-void on_interrupt(int) { g_interrupted = true; }
+int g_interrupt_pipe[2] = {-1, -1};
+
+void on_interrupt(int) {
+  g_interrupted = true;
+  // The signal may land on a middleware thread, and never interrupt the main
+  // thread's read: the pipe wakes whoever waits on interrupt_fd().
+  if (g_interrupt_pipe[1] >= 0) {
+    const char byte = 1;
+    [[maybe_unused]] const auto n = ::write(g_interrupt_pipe[1], &byte, 1);
+  }
+}
 }  // namespace
 
+int interrupt_fd() { return g_interrupt_pipe[0]; }
+
 void install_interrupt_handler() {
+  if (g_interrupt_pipe[0] < 0 && ::pipe2(g_interrupt_pipe, O_NONBLOCK | O_CLOEXEC) != 0)
+    g_interrupt_pipe[0] = g_interrupt_pipe[1] = -1;  // without it, blocking reads still return on EINTR
   struct sigaction action {};
   action.sa_handler = on_interrupt;
   sigemptyset(&action.sa_mask);
