@@ -106,6 +106,15 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
     }
   }
   if (robots_.empty()) throw std::invalid_argument("the simulation has no robots");
+  // A window deeper than our writers' history would let a lagging logger's
+  // frames fall out of it before it took them: flow control would not hold.
+  const auto history = static_cast<uint32_t>(qos::frames().depth);
+  if (config_.logger_window > history) {
+    spdlog::warn("sim.logger_window {} is deeper than the frame history ({} frames, LPZ_FRAME_HISTORY): using {}",
+                 config_.logger_window, history, history);
+    config_.logger_window = history;
+  }
+  logger_flow_ = sim::LoggerFlow(config_.logger_window);
   ParameterServer::Handlers handlers;
   handlers.list = [this] { return parameters(); };
   handlers.set = [this](const std::string& name, double value) { set_parameter(name, value); };
@@ -481,62 +490,39 @@ void SimServer::pace() {
   std::this_thread::sleep_until(target);
 }
 
-// The lowest step taken over every logger not given up and every robot it records (max: none to wait for).
-void SimServer::update_logger_floor() {
-  logger_floor_ = std::numeric_limits<uint64_t>::max() - config_.logger_window;
-  for (const auto& [id, track] : loggers_)
-    if (!track.given_up)
-      for (const auto& [robot, recorded] : track.recorded) logger_floor_ = std::min(logger_floor_, recorded);
-}
-
 void SimServer::take_record_progress() {
   progress_inbox_.clear();
   record_progress_.take(progress_inbox_);
   for (const auto& p : progress_inbox_) {
     const bool ours = std::any_of(robots_.begin(), robots_.end(),
                                   [&](const auto& r) { return r->description.robot_id == p.robot_id; });
-    if (!ours) continue;
-    auto& track = loggers_[p.logger_id];
-    auto& recorded = track.recorded[p.robot_id];
-    if (p.step > recorded || track.advanced == Clock::time_point{}) {
-      recorded = std::max(recorded, p.step);
-      track.advanced = Clock::now();
-      if (track.given_up) spdlog::info("logger {} records again; waiting for it again", p.logger_id);
-      track.given_up = false;
-    }
+    if (ours && logger_flow_.progress(p.logger_id, p.robot_id, p.step, Clock::now()))
+      spdlog::info("logger {} records again; waiting for it again", p.logger_id);
   }
-  update_logger_floor();
 }
 
-// Flow control: before publishing step k, every logger must have taken the
-// frames of each of our robots up to k - logger_window. A logger that takes
-// nothing for logger_timeout is given up (and waited for again once it moves).
+// Flow control (sim::LoggerFlow): before publishing step k, every logger must
+// have taken the frames of each of our robots up to k - logger_window. A
+// logger that takes nothing for logger_timeout is given up (and waited for
+// again once it moves).
 void SimServer::wait_for_loggers() {
-  // The hot path: one comparison with the lowest step any logger still waited for has taken.
-  if (config_.logger_window == 0 || step_ <= logger_floor_ + config_.logger_window) return;
-  auto lagging = [&] {
-    update_logger_floor();
-    return step_ > logger_floor_ + config_.logger_window;
-  };
-  if (!lagging()) return;
+  if (logger_flow_.may_publish(step_)) return;  // the hot path: one comparison
   const auto start = Clock::now();
   do {
     signal_->wait(10ms);
     take_record_progress();
     const auto now = Clock::now();
-    for (auto& [id, track] : loggers_)
-      if (!track.given_up && now - track.advanced > std::chrono::duration<double>(config_.logger_timeout)) {
-        track.given_up = true;
-        spdlog::warn("logger {} took no frames for {} s; going on without waiting for it (its recording will have "
-                     "gaps)", id, config_.logger_timeout);
-        publish_event("logger_lost", "logger " + id + " silent for " + std::to_string(config_.logger_timeout) +
-                                         " s at step " + std::to_string(step_));
-      }
+    for (const auto& id : logger_flow_.give_up_silent(now, std::chrono::duration<double>(config_.logger_timeout))) {
+      spdlog::warn("logger {} took no frames for {} s; going on without waiting for it (its recording will have "
+                   "gaps)", id, config_.logger_timeout);
+      publish_event("logger_lost", "logger " + id + " silent for " + std::to_string(config_.logger_timeout) +
+                                       " s at step " + std::to_string(step_));
+    }
     if (now - start > 5ms) {
       handle_commands();
       if (quit_) break;
     }
-  } while (lagging());
+  } while (!logger_flow_.may_publish(step_));
   ++logger_waits_;
   logger_wait_s_ += std::chrono::duration<double>(Clock::now() - start).count();
 }
@@ -557,12 +543,7 @@ void SimServer::run() {
     if (n.role == NodeRole::logger && n.state == NodeState::running)
       for (const auto& robot : n.ready_for)
         for (const auto& r : robots_)
-          if (r->description.robot_id == robot) {
-            auto& track = loggers_[n.node_id];
-            track.recorded.emplace(robot, 0);
-            track.advanced = Clock::now();
-          }
-  update_logger_floor();
+          if (r->description.robot_id == robot) logger_flow_.expect(n.node_id, robot, Clock::now());
   const auto t0 = Clock::now();
   auto last_housekeeping = Clock::now() - 1s;
   while (!quit_ && (config_.steps == 0 || step_ < config_.steps)) {

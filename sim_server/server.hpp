@@ -13,6 +13,7 @@
 #include "lpz/config.hpp"
 #include "lpz/dds/participant.hpp"
 #include "lpz/parameter_server.hpp"
+#include "lpz/sim/logger_flow.hpp"
 #include "lpz/sim/world.hpp"
 #include "lpz/status.hpp"
 #include "lpz/topics.hpp"
@@ -80,7 +81,6 @@ class SimServer {
   void apply_motors();
   void pace();
   void take_record_progress();
-  void update_logger_floor();
   void wait_for_loggers();
   Robot* find_robot_for(const AttachRequest& request);
 
@@ -99,15 +99,9 @@ class SimServer {
   std::unique_ptr<ParameterServer> params_;
   std::vector<NodeStatus> known_nodes_;
   // Flow control: what each logger has taken of each of our robots.
-  struct LoggerTrack {
-    std::map<std::string, uint64_t> recorded;  // robot id -> newest step taken
-    std::chrono::steady_clock::time_point advanced;  // when it last took something
-    bool given_up = false;                     // silent too long: not waited for until it moves again
-  };
   dds::Reader<RecordProgress> record_progress_;
   std::vector<RecordProgress> progress_inbox_;
-  std::map<std::string, LoggerTrack> loggers_;  // logger id -> its progress
-  uint64_t logger_floor_ = std::numeric_limits<uint64_t>::max() / 2;  // lowest step taken (update_logger_floor)
+  sim::LoggerFlow logger_flow_{0};  // the window is set once the frame history is known
   uint64_t logger_waits_ = 0;   // steps that waited for a logger
   double logger_wait_s_ = 0;    // [s] spent waiting for loggers
 

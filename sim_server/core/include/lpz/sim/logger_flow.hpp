@@ -1,0 +1,49 @@
+// Flow control between a server and the loggers recording its robots: the
+// server publishes step k only when every logger it waits for has taken each
+// robot's frames up to k - window, so no more than `window` frames are ever
+// untaken, and all of them are still in the writers' history (window <= depth).
+// Pure bookkeeping: the server feeds it RecordProgress and its clock.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace lpz::sim {
+
+class LoggerFlow {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  explicit LoggerFlow(uint32_t window) : window_(window) {}  // window 0: never wait
+
+  // A logger that said it is ready for `robot` before the run started: waited
+  // for from step 0 on, although it has taken nothing yet.
+  void expect(const std::string& logger, const std::string& robot, Clock::time_point now);
+  // RecordProgress: `logger` has taken `robot`'s frames up to `step`. A logger
+  // not expected joins here. Returns true if it had been given up (it moves again).
+  bool progress(const std::string& logger, const std::string& robot, uint64_t step, Clock::time_point now);
+  // Gives up the loggers that took nothing for `timeout`; returns their ids.
+  std::vector<std::string> give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout);
+
+  // The hot path, once per step: one comparison.
+  bool may_publish(uint64_t step) const { return window_ == 0 || step < floor_ + window_; }
+  uint32_t window() const { return window_; }
+
+ private:
+  struct Track {
+    std::map<std::string, uint64_t> taken;  // robot id -> steps taken (newest taken + 1; 0: none yet)
+    Clock::time_point advanced;             // when it last took something
+    bool given_up = false;                  // silent too long: not waited for until it moves again
+  };
+  void update_floor();
+
+  uint32_t window_;
+  std::map<std::string, Track> loggers_;
+  uint64_t floor_ = std::numeric_limits<uint64_t>::max() / 2;  // fewest steps taken by any logger waited for
+};
+
+}  // namespace lpz::sim

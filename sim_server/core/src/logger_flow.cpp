@@ -1,0 +1,47 @@
+#include "lpz/sim/logger_flow.hpp"
+
+#include <algorithm>
+
+namespace lpz::sim {
+
+void LoggerFlow::expect(const std::string& logger, const std::string& robot, Clock::time_point now) {
+  auto& track = loggers_[logger];
+  track.taken.emplace(robot, 0);
+  track.advanced = now;
+  update_floor();
+}
+
+bool LoggerFlow::progress(const std::string& logger, const std::string& robot, uint64_t step, Clock::time_point now) {
+  const bool joins = !loggers_.count(logger);
+  auto& track = loggers_[logger];
+  auto& taken = track.taken[robot];
+  bool again = false;
+  if (step + 1 > taken || joins) {
+    taken = std::max(taken, step + 1);
+    track.advanced = now;
+    again = track.given_up;
+    track.given_up = false;
+  }
+  update_floor();
+  return again;
+}
+
+std::vector<std::string> LoggerFlow::give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout) {
+  std::vector<std::string> lost;
+  for (auto& [id, track] : loggers_)
+    if (!track.given_up && now - track.advanced > timeout) {
+      track.given_up = true;
+      lost.push_back(id);
+    }
+  if (!lost.empty()) update_floor();
+  return lost;
+}
+
+void LoggerFlow::update_floor() {
+  floor_ = std::numeric_limits<uint64_t>::max() - window_;  // none to wait for
+  for (const auto& [id, track] : loggers_)
+    if (!track.given_up)
+      for (const auto& [robot, taken] : track.taken) floor_ = std::min(floor_, taken);
+}
+
+}  // namespace lpz::sim

@@ -1,0 +1,90 @@
+// sim::LoggerFlow: how far a server may run ahead of its loggers.
+#include "lpz/sim/logger_flow.hpp"
+
+#include <gtest/gtest.h>
+
+namespace lpz::sim {
+namespace {
+
+using namespace std::chrono_literals;
+const LoggerFlow::Clock::time_point t0{};
+
+// The first step a server may not publish yet.
+uint64_t first_held(const LoggerFlow& flow) {
+  uint64_t k = 0;
+  while (flow.may_publish(k) && k < 1000000) ++k;
+  return k;
+}
+
+TEST(LoggerFlow, WithoutLoggersNothingWaits) {
+  LoggerFlow flow(256);
+  EXPECT_TRUE(flow.may_publish(0));
+  EXPECT_TRUE(flow.may_publish(1u << 30));
+}
+
+TEST(LoggerFlow, WindowZeroNeverWaits) {
+  LoggerFlow flow(0);
+  flow.expect("log0", "r0", t0);
+  EXPECT_TRUE(flow.may_publish(1u << 30));
+}
+
+// An expected logger that has taken nothing holds back step `window`: steps
+// 0..window-1 are untaken, as many as a history of `window` frames keeps.
+TEST(LoggerFlow, AnExpectedLoggerThatTookNothingAllowsExactlyTheWindow) {
+  LoggerFlow flow(256);
+  flow.expect("log0", "r0", t0);
+  EXPECT_EQ(first_held(flow), 256u);
+}
+
+// Having taken up to step k, steps k+1..k+window may be out untaken.
+TEST(LoggerFlow, ProgressMovesTheWindow) {
+  LoggerFlow flow(256);
+  flow.expect("log0", "r0", t0);
+  flow.progress("log0", "r0", 0, t0 + 1ms);
+  EXPECT_EQ(first_held(flow), 257u);
+  flow.progress("log0", "r0", 999, t0 + 2ms);
+  EXPECT_EQ(first_held(flow), 1256u);
+  flow.progress("log0", "r0", 500, t0 + 3ms);  // late, reordered news moves nothing back
+  EXPECT_EQ(first_held(flow), 1256u);
+}
+
+TEST(LoggerFlow, TheSlowestLoggerAndRobotHoldTheRun) {
+  LoggerFlow flow(100);
+  flow.expect("log0", "r0", t0);
+  flow.expect("log0", "r1", t0);
+  flow.expect("log1", "r0", t0);
+  flow.progress("log0", "r0", 500, t0);
+  flow.progress("log1", "r0", 500, t0);
+  EXPECT_EQ(first_held(flow), 100u) << "log0 has taken nothing of r1";
+  flow.progress("log0", "r1", 300, t0);
+  EXPECT_EQ(first_held(flow), 401u);
+  flow.progress("log0", "r1", 700, t0);
+  EXPECT_EQ(first_held(flow), 601u) << "now log0 and log1 on r0 (step 500)";
+}
+
+TEST(LoggerFlow, ALoggerNotExpectedJoinsWithItsFirstProgress) {
+  LoggerFlow flow(50);
+  flow.progress("late", "r0", 1000, t0);
+  EXPECT_EQ(first_held(flow), 1051u);
+}
+
+TEST(LoggerFlow, ASilentLoggerIsGivenUpAndWaitedForAgainOnceItMoves) {
+  LoggerFlow flow(10);
+  flow.expect("log0", "r0", t0);
+  flow.expect("log1", "r0", t0);
+  flow.progress("log1", "r0", 0, t0 + 1s);
+  flow.progress("log0", "r0", 100, t0 + 4s);
+  EXPECT_TRUE(flow.give_up_silent(t0 + 4s, 5s).empty());
+  EXPECT_EQ(first_held(flow), 11u);
+  const auto lost = flow.give_up_silent(t0 + 6500ms, 5s);
+  ASSERT_EQ(lost, std::vector<std::string>{"log1"});
+  EXPECT_TRUE(flow.give_up_silent(t0 + 7s, 5s).empty()) << "given up once";
+  EXPECT_EQ(first_held(flow), 111u) << "only log0 is waited for";
+  EXPECT_FALSE(flow.progress("log1", "r0", 0, t0 + 7s)) << "the same step again: nothing new taken: still given up";
+  EXPECT_EQ(first_held(flow), 111u);
+  EXPECT_TRUE(flow.progress("log1", "r0", 50, t0 + 8s)) << "it moves: waited for again";
+  EXPECT_EQ(first_held(flow), 61u);
+}
+
+}  // namespace
+}  // namespace lpz::sim
