@@ -29,6 +29,7 @@ struct LoggerService::Stream {
   // same step (recent ones kept here), so a run recorded twice is identical.
   std::map<uint64_t, double> sensor_times;
   std::optional<uint64_t> last_step;  // newest step taken (sensors and motors), for RecordProgress
+  Clock::time_point last_taken{};     // when a frame was last taken
 };
 
 // How far a robot's recording has come: to the servers, which wait when we lag.
@@ -61,6 +62,7 @@ void LoggerService::discover() {
   for (const auto& d : robots_.take()) {
     robot_sim_[d.robot_id] = d.sim_id;
     pose_interval_[d.robot_id] = d.pose_interval;
+    lockstep_[d.robot_id] = d.lockstep;
     sims_[d.sim_id] = true;
     bool known = false;
     for (const auto& s : streams_) known = known || (s->kind == "sensors" && s->name == d.robot_id);
@@ -110,20 +112,24 @@ void LoggerService::discover() {
 
 void LoggerService::note_sim(const NodeStatus& s) {
   sims_[s.node_id] = true;
+  sim_state_[s.node_id] = s.state;
   if (s.state == NodeState::stopped && !stopped_sims_.count(s.node_id)) {
     stopped_sims_[s.node_id] = s.step;
     spdlog::info("simulation {} stopped after {} steps", s.node_id, s.step);
   }
 }
 
-// A robot is ready when every reader of its streams has matched its writer:
-// sensors, motors, the pose if it has one, and the internals of its driver.
+// A robot is ready when its server has told who drives it (DriveStatus) and
+// every reader of its streams has matched its writer: sensors, motors, the
+// pose if it has one, and the internals of its driver. The driver goes with
+// it: a server that waits for another driver does not count us ready.
 void LoggerService::announce_readiness() {
-  std::vector<std::string> ready;
+  std::vector<std::string> ready, drivers;
   for (const auto& [robot, sim] : robot_sim_) {
     bool ok = true, have_internals = false;
     const auto driver = driver_.find(robot);
-    const bool driven = driver != driver_.end() && !driver->second.empty();
+    if (driver == driver_.end()) continue;  // not knowing the driver, we would not know to wait for its motors
+    const bool driven = !driver->second.empty();
     for (const auto& s : streams_) {
       if (s->kind == "sensors" && s->name == robot) ok = ok && s->sensors.matched_writers() > 0;
       if (s->kind == "motors" && s->name == robot && driven) ok = ok && s->motors.matched_writers() > 0;
@@ -133,9 +139,17 @@ void LoggerService::announce_readiness() {
         ok = ok && s->internals.matched_writers() > 0;
       }
     }
-    if (ok && (!driven || have_internals)) ready.push_back(robot);
+    if (ok && (!driven || have_internals)) {
+      ready.push_back(robot);
+      drivers.push_back(driver->second);
+      if (!from_start_.count(robot)) {
+        const auto state = sim_state_.find(sim);
+        const bool before_start = lockstep_[robot] && state != sim_state_.end() && state->second == NodeState::starting;
+        from_start_[robot] = FromStart{before_start, before_start && driven};
+      }
+    }
   }
-  status_.set_ready_for(ready);
+  status_.set_ready_for(ready, drivers);
 }
 
 bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
@@ -151,6 +165,7 @@ std::size_t LoggerService::record() {
         s->sensor_times[f.step] = f.sim_time;
         s->last_step = std::max(s->last_step.value_or(0), f.step);
       }
+      if (!s->sensor_buf.empty()) s->last_taken = Clock::now();
       while (s->sensor_times.size() > 4096) s->sensor_times.erase(s->sensor_times.begin());
       n += s->sensor_buf.size();
     } else if (s->motors) {
@@ -168,6 +183,7 @@ std::size_t LoggerService::record() {
         store_.append(s->source, f.step, time, f.values);
         s->last_step = std::max(s->last_step.value_or(0), f.step);
       }
+      if (!s->motor_buf.empty()) s->last_taken = Clock::now();
       n += s->motor_buf.size();
     } else if (s->pose) {
       s->pose_buf.clear();
@@ -195,16 +211,22 @@ std::size_t LoggerService::record() {
   return n;
 }
 
-// Per robot: the step up to which its sensor frames (and, once its agent has
-// answered, its motor frames) are taken. Published every 32 steps or 20 ms.
+// Per robot: the step up to which its sensor frames (and, while its agent
+// answers, its motor frames) are taken; nothing before the first sensor frame.
+// Motors that stopped coming (the agent is gone, the robot runs on with zero
+// motors) hold nothing back. Published every 32 steps or 20 ms.
 void LoggerService::publish_progress() {
   const auto now = Clock::now();
   for (const auto& [robot, sim] : robot_sim_) {
     std::optional<uint64_t> step;
-    for (const auto& s : streams_)
-      if ((s->kind == "sensors" || s->kind == "motors") && s->name == robot && s->last_step)
-        step = step ? std::min(*step, *s->last_step) : *s->last_step;
-    if (!step) continue;
+    bool have_sensors = false;
+    for (const auto& s : streams_) {
+      if (s->name != robot || !s->last_step) continue;
+      if (s->kind == "sensors") have_sensors = true;
+      else if (s->kind != "motors" || now - s->last_taken > 1s) continue;
+      step = step ? std::min(*step, *s->last_step) : *s->last_step;
+    }
+    if (!have_sensors) continue;
     auto& p = progress_[robot];
     if (p.any && (*step == p.published || (*step < p.published + 32 && now - p.at < 20ms))) continue;
     progress_writer_.write(RecordProgress{config_.id, robot, *step});
@@ -260,14 +282,17 @@ LoggerSummary LoggerService::summarize() {
   for (const auto& r : store_.report()) {
     if (r.run != run_) continue;
     uint64_t expected = r.stats.expected();
-    // Frames after the last one received are missing too, if the sim says it went further.
-    // (Only for per-step streams: internals and poses may come every k-th step.)
+    // Per-step streams only (internals and poses may come every k-th step):
+    // frames after the last one received are missing too, if the sim says it
+    // went further; and those before the first, if we were there from step 0.
     const bool every_step = r.kind == "sensors" || r.kind == "motors";
     auto sim = robot_sim_.find(every_step ? r.name : std::string());
     if (sim != robot_sim_.end()) {
-      auto stopped = stopped_sims_.find(sim->second);
-      if (stopped != stopped_sims_.end() && r.stats.received > 0 && stopped->second > r.stats.last_step + 1)
-        expected += stopped->second - (r.stats.last_step + 1);
+      const auto start = from_start_.find(r.name);
+      const bool from_start =
+          start != from_start_.end() && (r.kind == "sensors" ? start->second.sensors : start->second.motors);
+      const auto stopped = stopped_sims_.find(sim->second);
+      expected = log::expected_frames(r.stats, stopped != stopped_sims_.end() ? stopped->second : 0, from_start);
     }
     const uint64_t missing = expected - r.stats.received;
     summary.frames += r.stats.received;

@@ -70,6 +70,15 @@ class LoggerService {
   std::map<std::string, uint32_t> pose_interval_;  // robot id -> its pose interval (0: none)
   std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it stopped
   std::map<std::string, bool> sims_;              // sim id -> seen
+  std::map<std::string, NodeState> sim_state_;    // sim id -> its state as last announced
+  std::map<std::string, bool> lockstep_;          // robot id -> served in lockstep
+  // Robot id -> we were ready for it before its lockstep server started: its
+  // sensors (and motors, if it was driven then) are ours from step 0 on, so
+  // frames before the first one received are missing.
+  struct FromStart {
+    bool sensors = false, motors = false;
+  };
+  std::map<std::string, FromStart> from_start_;
 };
 
 }  // namespace lpz::logger

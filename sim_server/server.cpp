@@ -329,12 +329,15 @@ bool SimServer::start_condition_met(std::string& missing) {
       if (n.node_id == id) return n.state == NodeState::running;
     return false;
   };
-  auto loggers_ready_for = [&](const std::string& robot) {
+  // Loggers whose readers match every stream of the robot, its driver's included.
+  auto loggers_ready_for = [&](const Robot& r) {
     int ready = 0;
-    for (const auto& n : known_nodes_)
-      if (n.role == NodeRole::logger && n.state == NodeState::running &&
-          std::find(n.ready_for.begin(), n.ready_for.end(), robot) != n.ready_for.end())
-        ++ready;
+    for (const auto& n : known_nodes_) {
+      if (n.role != NodeRole::logger || n.state != NodeState::running) continue;
+      for (std::size_t i = 0; i < n.ready_for.size(); ++i)
+        if (n.ready_for[i] == r.description.robot_id && i < n.ready_drivers.size() && n.ready_drivers[i] == r.driver)
+          ++ready;
+    }
     return ready;
   };
   for (const auto& r : robots_) {
@@ -353,7 +356,7 @@ bool SimServer::start_condition_met(std::string& missing) {
                 " logger) of its sensors matched";
       return false;
     }
-    if (loggers_ready_for(r->description.robot_id) < config_.loggers) {
+    if (loggers_ready_for(*r) < config_.loggers) {
       missing = "robot " + r->description.robot_id + ": waiting for " + std::to_string(config_.loggers) +
                 " logger(s) to see all its streams";
       return false;
@@ -505,13 +508,26 @@ void SimServer::take_record_progress() {
 // have taken the frames of each of our robots up to k - logger_window. A
 // logger that takes nothing for logger_timeout is given up (and waited for
 // again once it moves).
+// Step 0 is confirmed before step 1 is published: the first frame after
+// matching is the one a reader may miss (discovery is asymmetric; seen as a
+// logger without step 0 on a loaded machine), and it is still ours to resend.
+// A resent frame is harmless: loggers drop the duplicate, agents answer it
+// from their cache (which also repairs a logger's lost first motor frame).
 void SimServer::wait_for_loggers() {
-  if (logger_flow_.may_publish(step_)) return;  // the hot path: one comparison
+  const bool confirm_first = step_ == 1;
+  auto done = [&] { return confirm_first ? logger_flow_.all_taken(1) : logger_flow_.may_publish(step_); };
+  if (done()) return;  // the hot path: one comparison
   const auto start = Clock::now();
+  auto last_send = start;
   do {
     signal_->wait(10ms);
     take_record_progress();
     const auto now = Clock::now();
+    if (confirm_first && !done() && now - last_send > std::chrono::duration<double>(config_.resend_after)) {
+      for (auto& r : robots_) r->sensors.write(r->frame);
+      resends_ += robots_.size();
+      last_send = now;
+    }
     for (const auto& id : logger_flow_.give_up_silent(now, std::chrono::duration<double>(config_.logger_timeout))) {
       spdlog::warn("logger {} took no frames for {} s; going on without waiting for it (its recording will have "
                    "gaps)", id, config_.logger_timeout);
@@ -522,7 +538,7 @@ void SimServer::wait_for_loggers() {
       handle_commands();
       if (quit_) break;
     }
-  } while (!logger_flow_.may_publish(step_));
+  } while (!done());
   ++logger_waits_;
   logger_wait_s_ += std::chrono::duration<double>(Clock::now() - start).count();
 }

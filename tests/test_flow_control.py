@@ -44,19 +44,28 @@ class LoggerStall(ProcessTest):
 
     def test_a_stalled_logger_slows_the_run_and_loses_nothing(self):
         cfg, sim, logger, code = self.run_with_stall(window=128)
-        self.assertEqual(code, 0, logger.output()[-3000:])
-        self.assertIn("none missing", logger.output())
         waited = float(re.search(r"waited ([\d.]+) s for loggers", sim.output()).group(1))
         self.assertGreater(waited, STALL / 2, "the sim must have waited while the logger was stopped")
         db = cfg["logger"]["database"]
+        start_lost = []
         for kind, name in (("sensors", "sc0"), ("motors", "sc0"), ("internals", "sox0")):
             steps, _, _ = frames(db, kind, name)
             # Every step from the start through the stall to the end, once. The start is allowed one frame
-            # of slack: with this test's 256-frame history, a first frame lost to slow discovery under a
-            # loaded CI (seen once, before any stall) is the known start-up issue (docs/sweeps.md), not
-            # what this test is about.
+            # of slack: a first frame lost at start-up under a loaded CI (seen once, before any stall, with
+            # this test's 256-frame history) is a known open issue (docs/logging.md), not what this test is
+            # about; but the logger must then report it.
             self.assertLessEqual(steps[0], 1, f"{kind} {name}: recorded from the start")
             self.assertEqual(steps, list(range(steps[0], STEPS)), f"{kind} {name}: every step recorded once")
+            if steps[0] == 1 and kind != "internals":
+                start_lost.append(f"{kind} {name}")
+        if start_lost:
+            print(f"\nknown start-up loss: step 0 of {start_lost}", file=sys.stderr)
+            self.assertEqual(code, 5, "the logger reports the lost first frame:\n" + logger.output()[-3000:])
+            for stream in start_lost:
+                self.assertRegex(logger.output(), stream + r": \d+ of \d+ frames \(steps 1\.\.\d+\), 1 MISSING")
+        else:
+            self.assertEqual(code, 0, logger.output()[-3000:])
+            self.assertIn("none missing", logger.output())
 
     def test_without_flow_control_the_same_stall_loses_frames(self):
         cfg, sim, logger, code = self.run_with_stall(window=0)

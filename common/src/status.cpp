@@ -35,9 +35,11 @@ void StatusPublisher::set_robot(const std::string& robot_id) {
   publish();
 }
 
-void StatusPublisher::set_ready_for(const std::vector<std::string>& robot_ids) {
-  if (robot_ids == status_.ready_for) return;
+void StatusPublisher::set_ready_for(const std::vector<std::string>& robot_ids,
+                                    const std::vector<std::string>& driver_ids) {
+  if (robot_ids == status_.ready_for && driver_ids == status_.ready_drivers) return;
   status_.ready_for = robot_ids;
+  status_.ready_drivers = driver_ids;
   publish();
 }
 

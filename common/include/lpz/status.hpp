@@ -17,7 +17,8 @@ class StatusPublisher {
   void set_state(NodeState state);       // publishes now
   void set_detail(const std::string& detail);  // publishes now
   void set_robot(const std::string& robot_id);  // publishes now
-  void set_ready_for(const std::vector<std::string>& robot_ids);  // publishes now if it changed
+  // Loggers: the robots recorded in full, each with its driver ("" none); publishes now if it changed.
+  void set_ready_for(const std::vector<std::string>& robot_ids, const std::vector<std::string>& driver_ids);
   void progress(uint64_t step);          // publishes if the last one is older than the period
   const NodeStatus& status() const { return status_; }
 

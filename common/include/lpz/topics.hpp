@@ -147,6 +147,7 @@ struct NodeStatus {
   double rate_hz = 0;
   std::string detail;
   std::vector<std::string> ready_for;
+  std::vector<std::string> ready_drivers;  // parallel to ready_for
 };
 
 struct AttachRequest {

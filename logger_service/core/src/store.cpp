@@ -427,4 +427,12 @@ SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
 std::vector<SourceReport> Store::report() const { return impl_->report(); }
 std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
 
+uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero) {
+  if (stats.received == 0) return from_step_zero ? server_steps : 0;
+  uint64_t expected = stats.expected();
+  if (from_step_zero) expected += stats.first_step;
+  if (server_steps > stats.last_step + 1) expected += server_steps - (stats.last_step + 1);
+  return expected;
+}
+
 }  // namespace lpz::log

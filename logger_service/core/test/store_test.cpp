@@ -119,6 +119,35 @@ TEST(Store, RecordsGapsDuplicatesAndMalformedFrames) {
   EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "internals_ag0" WHERE "C[0,1]" IS NULL)"), 1);
 }
 
+// A run of 100 steps (0..99) as its server announced it at its stop.
+SourceStats received_steps(uint64_t first, uint64_t last, uint64_t gaps = 0) {
+  SourceStats s;
+  s.first_step = first;
+  s.last_step = last;
+  s.received = last - first + 1 - gaps;
+  s.gaps = gaps;
+  return s;
+}
+
+TEST(ExpectedFrames, ALateJoinerIsNotBlamedForWhatCameBefore) {
+  EXPECT_EQ(expected_frames(received_steps(40, 99), 100, false), 60u);
+}
+
+TEST(ExpectedFrames, FromStepZeroALostFirstFrameIsMissing) {
+  EXPECT_EQ(expected_frames(received_steps(1, 99), 100, true), 100u) << "step 0 lost";
+  EXPECT_EQ(expected_frames(received_steps(0, 99), 100, true), 100u);
+}
+
+TEST(ExpectedFrames, FramesAfterTheLastAreMissingIfTheServerWentFurther) {
+  EXPECT_EQ(expected_frames(received_steps(0, 89, 3), 100, false), 100u) << "3 gaps and 10 at the end";
+  EXPECT_EQ(expected_frames(received_steps(0, 89), 0, false), 90u) << "server's end unknown";
+}
+
+TEST(ExpectedFrames, NothingReceived) {
+  EXPECT_EQ(expected_frames(SourceStats{}, 100, true), 100u) << "ours from step 0: all missing";
+  EXPECT_EQ(expected_frames(SourceStats{}, 100, false), 0u) << "never ours (e.g. a robot nobody drives: no motors)";
+}
+
 TEST(Store, SplitsVeryWideSourcesOverContinuationTables) {
   test::TempDir dir;
   const auto path = dir.file("run.sqlite");

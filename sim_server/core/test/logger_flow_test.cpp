@@ -88,3 +88,31 @@ TEST(LoggerFlow, ASilentLoggerIsGivenUpAndWaitedForAgainOnceItMoves) {
 
 }  // namespace
 }  // namespace lpz::sim
+
+namespace lpz::sim {
+namespace {
+
+// The server confirms step 0 with every logger before it publishes step 1.
+TEST(LoggerFlow, AllTakenTellsWhenEveryLoggerHasTheFirstSteps) {
+  LoggerFlow flow(256);
+  EXPECT_TRUE(flow.all_taken(1)) << "no loggers: nothing to confirm";
+  flow.expect("log0", "r0", t0);
+  flow.expect("log1", "r0", t0);
+  EXPECT_FALSE(flow.all_taken(1));
+  flow.progress("log0", "r0", 0, t0);
+  EXPECT_FALSE(flow.all_taken(1)) << "log1 has not taken step 0";
+  flow.progress("log1", "r0", 0, t0);
+  EXPECT_TRUE(flow.all_taken(1));
+  EXPECT_FALSE(flow.all_taken(2));
+  EXPECT_TRUE(LoggerFlow(0).all_taken(1000)) << "window 0: flow control is off";
+}
+
+TEST(LoggerFlow, AGivenUpLoggerIsNotWaitedForToConfirm) {
+  LoggerFlow flow(256);
+  flow.expect("log0", "r0", t0);
+  flow.give_up_silent(t0 + 6s, 5s);
+  EXPECT_TRUE(flow.all_taken(1));
+}
+
+}  // namespace
+}  // namespace lpz::sim

@@ -49,6 +49,13 @@ struct SourceStats {
   bool lossless() const { return gaps == 0 && malformed == 0; }
 };
 
+// What a per-step stream should hold at the end of a run: the frames from its
+// first received to its last (stats), those after the last if its server went
+// further (`server_steps`: the steps it announced at its stop, 0 unknown), and
+// those before the first if the stream was ours from step 0 on (a logger ready
+// before its lockstep server started).
+uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero);
+
 // One source's counters with its identity, for the logger's reports.
 struct SourceReport {
   int64_t id = 0;

@@ -31,6 +31,8 @@ class LoggerFlow {
 
   // The hot path, once per step: one comparison.
   bool may_publish(uint64_t step) const { return window_ == 0 || step < floor_ + window_; }
+  // Every logger waited for has taken the first `steps` steps (true without loggers or with window 0).
+  bool all_taken(uint64_t steps) const { return window_ == 0 || floor_ >= steps; }
   uint32_t window() const { return window_; }
 
  private:
