@@ -153,6 +153,7 @@ class Refusal(SecureTest):
         out = agent.output()
         self.assertIn("lpz/robot/sc0/motors", out, "the agent names the topic it may not publish")
         self.assertTrue("security" in out.lower() or "not allowed" in out.lower(), out[-2000:])
+        self.assertIn(f"scripts/lpz_pki.sh permissions {self.pki} sox0", out, "and says how to renew its permissions")
 
     def test_no_permission_fastdds_agent(self):
         self.check_no_permission("cyclone", "fastdds")

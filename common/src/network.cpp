@@ -132,6 +132,19 @@ std::string SecurityProfile::describe() const {
   return s;
 }
 
+std::string SecurityProfile::refusal_hint(const std::string& topic, bool publish) const {
+  if (!enabled) return "";
+  const std::string who = identity.empty() ? "this identity" : "identity '" + identity + "'";
+  std::string s = " (DDS Security: " + who + " may not be permitted to " + (publish ? "publish" : "read") + " '" +
+                  topic + "'";
+  if (!dir.empty() && !identity.empty())
+    s += "; permissions made before this topic existed need renewing: scripts/lpz_pki.sh permissions " + dir + " " +
+         identity;
+  else
+    s += "; check the permissions document it was given";
+  return s + ")";
+}
+
 void apply_security_environment(SecurityProfile& security) {
   if (const char* env = std::getenv("LPZ_SECURITY_DIR"); env && *env) security.use_dir(env);
   if (const char* env = std::getenv("LPZ_IDENTITY"); env && *env) security.identity = env;

@@ -232,6 +232,7 @@ struct CycloneContext {
   dds_entity_t participant = 0;
   std::mutex mutex;  // guards topics
   std::map<std::string, dds_entity_t> topics;
+  SecurityProfile security;  // resolved; for the hint when access control refuses an endpoint
 
   ~CycloneContext() {
     if (participant > 0) dds_delete(participant);
@@ -256,7 +257,9 @@ class CycloneWriter final : public detail::AnyWriter {
       : ctx_(std::move(ctx)) {
     QosHandle q(qos);
     writer_ = dds_create_writer(ctx_->participant, ctx_->topic(topic, descriptor_of(&wire_)), q.qos, nullptr);
-    if (writer_ < 0) throw std::runtime_error(cyclone_error("cannot create a writer on '" + topic + "'", writer_));
+    if (writer_ < 0)
+      throw std::runtime_error(cyclone_error("cannot create a writer on '" + topic + "'", writer_) +
+                               ctx_->security.refusal_hint(topic, true));
   }
   ~CycloneWriter() override { dds_delete(writer_); }
 
@@ -306,7 +309,9 @@ class CycloneReader final : public detail::AnyReader {
     Wire* type_tag = nullptr;
     reader_ = dds_create_reader(ctx_->participant, ctx_->topic(topic, descriptor_of(type_tag)), q.qos, listener);
     dds_delete_listener(listener);  // the reader keeps its own copy
-    if (reader_ < 0) throw std::runtime_error(cyclone_error("cannot create a reader on '" + topic + "'", reader_));
+    if (reader_ < 0)
+      throw std::runtime_error(cyclone_error("cannot create a reader on '" + topic + "'", reader_) +
+                               ctx_->security.refusal_hint(topic, false));
   }
   ~CycloneReader() override { dds_delete(reader_); }
 
@@ -392,6 +397,7 @@ class CycloneParticipant final : public Participant {
                                                                    : ""),
                                              ctx_->participant));
     if (security.enabled) spdlog::info("DDS Security on: identity '{}' ({})", security.identity, security.identity_cert);
+    ctx_->security = security;
   }
 
   Vendor vendor() const override { return Vendor::cyclone; }

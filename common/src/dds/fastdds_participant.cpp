@@ -201,7 +201,7 @@ struct FastContext {
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
-  bool secured = false;  // for the hint when access control refuses an endpoint
+  SecurityProfile security;  // resolved; for the hint when access control refuses an endpoint
   std::mutex mutex;  // guards topics
   std::map<std::string, fdds::Topic*> topics;
 
@@ -233,8 +233,7 @@ class FastWriter final : public detail::AnyWriter {
     writer_ = ctx_->publisher->create_datawriter(topic, writer_qos(qos));
     if (!writer_)
       throw std::runtime_error("Fast DDS: cannot create a writer on '" + topic->get_name() + "'" +
-                               (ctx_->secured ? " (security: this identity's permissions may not allow publishing it)"
-                                              : ""));
+                               ctx_->security.refusal_hint(topic->get_name(), true));
   }
   ~FastWriter() override { ctx_->publisher->delete_datawriter(writer_); }
 
@@ -269,8 +268,7 @@ class FastReader final : public detail::AnyReader, private fdds::DataReaderListe
     reader_ = ctx_->subscriber->create_datareader(topic, reader_qos(qos), this, mask);
     if (!reader_)
       throw std::runtime_error("Fast DDS: cannot create a reader on '" + topic->get_name() + "'" +
-                               (ctx_->secured ? " (security: this identity's permissions may not allow reading it)"
-                                              : ""));
+                               ctx_->security.refusal_hint(topic->get_name(), false));
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);
@@ -329,10 +327,9 @@ class FastParticipant final : public Participant {
                                                        "key matching it, governance and permissions signed and "
                                                        "valid now); Fast DDS logs the reason above"
                                                      : ""));
-    ctx_->secured = net.security.enabled;
-    if (ctx_->secured) {
-      const SecurityProfile security = net.security.resolved(name, Vendor::fastdds);
-      spdlog::info("DDS Security on: identity '{}' ({})", security.identity, security.identity_cert);
+    if (net.security.enabled) {
+      ctx_->security = net.security.resolved(name, Vendor::fastdds);
+      spdlog::info("DDS Security on: identity '{}' ({})", ctx_->security.identity, ctx_->security.identity_cert);
     }
     ctx_->publisher = ctx_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     ctx_->subscriber = ctx_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

@@ -43,6 +43,9 @@ struct SecurityProfile {
     *this = SecurityProfile{true, pki_dir, identity, {}, {}, {}, {}, {}, {}};
   }
   std::string describe() const;
+  // Appended to "cannot create a writer/reader on TOPIC" when security is on
+  // (empty when off): access control is the likely cause, and what to do.
+  std::string refusal_hint(const std::string& topic, bool publish) const;
 };
 
 struct NetworkProfile {
