@@ -58,7 +58,12 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
 LoggerService::~LoggerService() = default;
 
 void LoggerService::discover() {
-  for (const auto& d : drive_.take()) driver_[d.robot_id] = d.agent_id;
+  for (const auto& d : drive_.take()) {
+    driver_[d.robot_id] = d.agent_id;
+    auto& spans = drive_spans_[d.robot_id];
+    const bool driven = !d.agent_id.empty();
+    if (spans.empty() || spans.back().driven != driven) spans.push_back(log::DriveSpan{d.step, driven});
+  }
   for (const auto& d : robots_.take()) {
     robot_sim_[d.robot_id] = d.sim_id;
     pose_interval_[d.robot_id] = d.pose_interval;
@@ -211,19 +216,22 @@ std::size_t LoggerService::record() {
   return n;
 }
 
-// Per robot: the step up to which its sensor frames (and, while its agent
-// answers, its motor frames) are taken; nothing before the first sensor frame.
-// Motors that stopped coming (the agent is gone, the robot runs on with zero
-// motors) hold nothing back. Published every 32 steps or 20 ms.
+// Per robot: the step up to which its sensor frames (and, while an agent
+// drives it, its motor frames) are taken; nothing before the first sensor
+// frame. Motors of a robot set free, or that stopped coming (an agent frozen
+// or gone before its server noticed), hold nothing back. Published every 32
+// steps or 20 ms.
 void LoggerService::publish_progress() {
   const auto now = Clock::now();
   for (const auto& [robot, sim] : robot_sim_) {
     std::optional<uint64_t> step;
     bool have_sensors = false;
+    const auto driver = driver_.find(robot);
+    const bool driven = driver != driver_.end() && !driver->second.empty();
     for (const auto& s : streams_) {
       if (s->name != robot || !s->last_step) continue;
       if (s->kind == "sensors") have_sensors = true;
-      else if (s->kind != "motors" || now - s->last_taken > 1s) continue;
+      else if (s->kind != "motors" || !driven || now - s->last_taken > 1s) continue;
       step = step ? std::min(*step, *s->last_step) : *s->last_step;
     }
     if (!have_sensors) continue;
@@ -292,7 +300,12 @@ LoggerSummary LoggerService::summarize() {
       const bool from_start =
           start != from_start_.end() && (r.kind == "sensors" ? start->second.sensors : start->second.motors);
       const auto stopped = stopped_sims_.find(sim->second);
-      expected = log::expected_frames(r.stats, stopped != stopped_sims_.end() ? stopped->second : 0, from_start);
+      const uint64_t server_steps = stopped != stopped_sims_.end() ? stopped->second : 0;
+      // Motors come only while the robot is driven: no frames are missing while it ran free.
+      const auto spans = drive_spans_.find(r.name);
+      expected = r.kind == "motors" && spans != drive_spans_.end()
+                     ? log::expected_motor_frames(r.stats, server_steps, from_start, spans->second)
+                     : log::expected_frames(r.stats, server_steps, from_start);
     }
     const uint64_t missing = expected - r.stats.received;
     summary.frames += r.stats.received;

@@ -67,6 +67,7 @@ class LoggerService {
   std::map<std::string, Progress> progress_;  // robot id -> what we last published
   std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
   std::map<std::string, std::string> driver_;     // robot id -> agent driving it
+  std::map<std::string, std::vector<log::DriveSpan>> drive_spans_;  // robot id -> driven or not, from which step
   std::map<std::string, uint32_t> pose_interval_;  // robot id -> its pose interval (0: none)
   std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it stopped
   std::map<std::string, bool> sims_;              // sim id -> seen

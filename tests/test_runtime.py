@@ -111,7 +111,10 @@ class Runtime(ProcessTest):
         wait_for(sim, r"agent heir drives sc0", 20)
         self.assertEqual(sim.wait(120), 0, sim.output())
         self.assertEqual(heir.wait(30), 0, heir.output())
-        logger.wait(30)
+        # No motor frame is missing while the robot ran free, nor did the logger hold the run back then.
+        self.assertEqual(logger.wait(30), 0, logger.output()[-3000:])
+        self.assertIn("none missing", logger.output())
+        self.assertNotIn("took no frames", sim.output())
         lost = int(re.search(r"lost agent victim of robot sc0 at step (\d+)", sim.output()).group(1))
         healed = int(re.search(r"agent heir drives sc0 from step (\d+)", sim.output()).group(1))
         _, _, x = frames(cfg["logger"]["database"], "sensors", "sc0")

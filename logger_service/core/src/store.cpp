@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <unordered_map>
@@ -426,6 +427,25 @@ void Store::end_run(int64_t run, const std::string& ended_at, const std::string&
 SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
 std::vector<SourceReport> Store::report() const { return impl_->report(); }
 std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
+
+uint64_t expected_motor_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero,
+                               const std::vector<DriveSpan>& spans) {
+  const uint64_t all = expected_frames(stats, server_steps, from_step_zero);
+  if (spans.empty() || all == 0) return all;
+  // The steps expected without regard to the driver: [begin, end).
+  const uint64_t begin = stats.received == 0 || from_step_zero ? 0 : stats.first_step;
+  const uint64_t end = begin + all;
+  uint64_t undriven = 0;
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    if (spans[i].driven) continue;
+    const uint64_t from = i == 0 ? 0 : spans[i].from;
+    const uint64_t to = i + 1 < spans.size() ? spans[i + 1].from : std::numeric_limits<uint64_t>::max();
+    const uint64_t lo = std::max(from, begin), hi = std::min(to, end);
+    if (hi > lo) undriven += hi - lo;
+  }
+  // Frames that came while the robot counted as free (an answer in flight at a detach) are not missing ones.
+  return std::max(all - std::min(all, undriven), stats.received);
+}
 
 uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero) {
   if (stats.received == 0) return from_step_zero ? server_steps : 0;

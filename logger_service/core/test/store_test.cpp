@@ -148,6 +148,30 @@ TEST(ExpectedFrames, NothingReceived) {
   EXPECT_EQ(expected_frames(SourceStats{}, 100, false), 0u) << "never ours (e.g. a robot nobody drives: no motors)";
 }
 
+TEST(ExpectedMotorFrames, NoneAreMissingWhileTheRobotRanFree) {
+  // Driven from step 0, its agent killed: freed at step 506, 20000 steps in all.
+  const std::vector<DriveSpan> spans{{0, false}, {0, true}, {506, false}};
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 505), 20000, true, spans), 506u);
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 504), 20000, true, spans), 506u) << "step 505 lost";
+}
+
+TEST(ExpectedMotorFrames, AGapWhileFreeIsNotMissingButOneWhileDrivenIs) {
+  // Free from 506, an heir drives from 600: motors 0..505 and 600..999 (94 skipped steps).
+  const std::vector<DriveSpan> spans{{0, true}, {506, false}, {600, true}};
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 999, 94), 1000, true, spans), 906u);
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 999, 95), 1000, true, spans), 906u) << "one lost while driven";
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 899, 94), 1000, true, spans), 906u) << "the last 100 lost";
+}
+
+TEST(ExpectedMotorFrames, AnAnswerInFlightAtTheDetachIsNoLoss) {
+  const std::vector<DriveSpan> spans{{0, true}, {100, false}};
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 100), 200, true, spans), 101u);
+}
+
+TEST(ExpectedMotorFrames, WithoutSpansAsEveryStream) {
+  EXPECT_EQ(expected_motor_frames(received_steps(0, 89), 100, false, {}), 100u);
+}
+
 TEST(Store, SplitsVeryWideSourcesOverContinuationTables) {
   test::TempDir dir;
   const auto path = dir.file("run.sqlite");

@@ -56,6 +56,18 @@ struct SourceStats {
 // before its lockstep server started).
 uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero);
 
+// A robot's motors come only while an agent drives it: from `from` on, the
+// robot is driven or not (DriveStatus), until the next span.
+struct DriveSpan {
+  uint64_t from = 0;
+  bool driven = false;
+};
+// What a robot's motor stream should hold: expected_frames, counting only the
+// steps in which it was driven. `spans` in the order announced; the state
+// before the first span is taken to be the first span's.
+uint64_t expected_motor_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero,
+                               const std::vector<DriveSpan>& spans);
+
 // One source's counters with its identity, for the logger's reports.
 struct SourceReport {
   int64_t id = 0;
