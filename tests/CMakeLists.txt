@@ -57,5 +57,7 @@ lpz_process_test(sweep_slurm_array test_sweep_slurm.SlurmSweep TIMEOUT 180)
 lpz_process_test(sweep_slurm_failures test_sweep_slurm.SlurmFailures TIMEOUT 180)
 lpz_process_test(sweep_slurm_cancel_resume test_sweep_slurm.SlurmCancelResume TIMEOUT 180)
 lpz_process_test(sweep_slurm_time_limit test_sweep_slurm.SlurmTimeLimit TIMEOUT 240)
-set_tests_properties(sweep_slurm_array sweep_slurm_failures sweep_slurm_cancel_resume sweep_slurm_time_limit PROPERTIES
-                     SKIP_REGULAR_EXPRESSION "skipped 'Slurm is not installed|skipped 'slurmd must run as root")
+lpz_process_test(sweep_slurm_as_user test_sweep_slurm.SlurmAsUser TIMEOUT 180)
+set_tests_properties(sweep_slurm_array sweep_slurm_failures sweep_slurm_cancel_resume sweep_slurm_time_limit
+                     sweep_slurm_as_user PROPERTIES
+                     SKIP_REGULAR_EXPRESSION "skipped 'Slurm is not installed|skipped 'slurmd must run as root|skipped '.* is not readable by another user")

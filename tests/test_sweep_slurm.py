@@ -426,5 +426,61 @@ class SlurmCancelResume(ClusterTest):
         self.assertEqual(len(slurm.read_submissions(out)), 2)
 
 
+class SlurmAsUser(ClusterTest):
+    """A researcher's sweep: submitted by an ordinary user (created for the test, as on a cluster's login
+    node), its tasks run as that user, its folders and results are that user's."""
+
+    USER = "lpzsweep"
+
+    @classmethod
+    def setUpClass(cls):
+        cls.created_user = False
+        cls.addClassCleanup(cls.remove_user)  # registered first, so it runs after the cluster has stopped
+        super().setUpClass()
+        if subprocess.run(["id", "-u", cls.USER], capture_output=True).returncode != 0:
+            subprocess.run(["useradd", "--system", "--no-create-home", "--shell", "/usr/sbin/nologin", cls.USER],
+                           check=True, capture_output=True)
+            cls.created_user = True
+        cls.uid = int(subprocess.run(["id", "-u", cls.USER], capture_output=True, text=True).stdout)
+        for path in (SWEEP, os.path.join(BUILD_DIR, "sim_server", "sim_server")):
+            if subprocess.run(["runuser", "-u", cls.USER, "--", "test", "-x", path]).returncode != 0:
+                raise unittest.SkipTest(f"{path} is not readable by another user here (a folder above it is "
+                                        f"private); clone the project where others may read it")
+        cls.home = os.path.join(cls.tmp, "user")
+        os.makedirs(cls.home)
+        os.chown(cls.home, cls.uid, -1)
+
+    @classmethod
+    def remove_user(cls):
+        if cls.created_user:
+            subprocess.run(["userdel", cls.USER], capture_output=True)
+
+    def as_user(self, *args, timeout=180):
+        return subprocess.run(["runuser", "-u", self.USER, "--", "/usr/bin/python3", SWEEP] + list(args),
+                              capture_output=True, text=True, env=dict(self.cluster.env(), HOME=self.home),
+                              timeout=timeout, cwd=self.home)
+
+    def test_a_users_sweep_runs_as_that_user(self):
+        path = os.path.join(self.home, "sweep.yaml")
+        write_sweep(self.home, sweep_doc({EPS: [0.1, 0.3]}, [1, 2], steps=300))
+        os.chown(path, self.uid, -1)
+        out = os.path.join(self.home, "out")
+        r = self.as_user("run", path, "--backend", "slurm", "--out", out, "--build", BUILD_DIR, "--wait")
+        self.assertEqual(r.returncode, 0, f"{r.stdout[-3000:]}\n{r.stderr[-3000:]}\n{self.cluster.logs(8)}")
+        rows = table(out)
+        self.assertEqual([row["status"] for row in rows], ["ok"] * 4, rows)
+        (sub,) = slurm.read_submissions(out)
+        jobs = read(self.cluster.path("log", "jobcomp.txt"))
+        mine = [line for line in jobs.splitlines() if f"JobId={sub['job']}" in line]
+        self.assertEqual(len(mine), 4, jobs[-2000:])
+        self.assertTrue(all(f"UserId={self.USER}(" in line for line in mine), mine)
+        for root, dirs, files in os.walk(out):
+            for name in dirs + files:
+                self.assertEqual(os.stat(os.path.join(root, name)).st_uid, self.uid, os.path.join(root, name))
+        r = self.as_user("status", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("ok 4", r.stdout)
+
+
 if __name__ == "__main__":
     unittest.main()
