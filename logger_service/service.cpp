@@ -62,7 +62,14 @@ void LoggerService::discover() {
     driver_[d.robot_id] = d.agent_id;
     auto& spans = drive_spans_[d.robot_id];
     const bool driven = !d.agent_id.empty();
-    if (spans.empty() || spans.back().driven != driven) spans.push_back(log::DriveSpan{d.step, driven});
+    if (spans.empty() || spans.back().driven != driven) {
+      spans.push_back(log::DriveSpan{d.step, driven});
+      // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
+      double period = 0.01;
+      for (const auto& s : streams_)
+        if (s->kind == "sensors" && s->name == d.robot_id) period = s->control_period;
+      store_.add_event(run_, d.robot_id, d.step, static_cast<double>(d.step) * period, log::kDriverEvent, d.agent_id);
+    }
   }
   for (const auto& d : robots_.take()) {
     robot_sim_[d.robot_id] = d.sim_id;

@@ -22,6 +22,7 @@ DOMAIN = int(os.environ.get("LPZ_TEST_DOMAIN", "7"))
 SIM = os.path.join(BUILD_DIR, "sim_server", "sim_server")
 AGENT = os.path.join(BUILD_DIR, "controller_agent", "controller_agent")
 LOGGER = os.path.join(BUILD_DIR, "logger_service", "logger_service")
+LPZ_LOG = os.path.join(BUILD_DIR, "logger_service", "lpz_log")
 
 
 def default_config():

@@ -12,7 +12,7 @@ import sys
 import time
 import unittest
 
-from lpztest import AGENT, BUILD_DIR, LOGGER, SIM, ProcessTest, frames
+from lpztest import AGENT, BUILD_DIR, LOGGER, LPZ_LOG, SIM, ProcessTest, frames
 
 LPZ = os.path.join(BUILD_DIR, "common", "lpz")
 
@@ -115,6 +115,10 @@ class Runtime(ProcessTest):
         self.assertEqual(logger.wait(30), 0, logger.output()[-3000:])
         self.assertIn("none missing", logger.output())
         self.assertNotIn("took no frames", sim.output())
+        # ... and the check of the database afterwards agrees: the motors skipped steps while the robot ran free.
+        check = subprocess.run([LPZ_LOG, "check", "--db", cfg["logger"]["database"]], capture_output=True, text=True)
+        self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
+        self.assertRegex(check.stdout, r"OK\s+motors:sc0 .*skipped while the robot ran free [1-9]")
         lost = int(re.search(r"lost agent victim of robot sc0 at step (\d+)", sim.output()).group(1))
         healed = int(re.search(r"agent heir drives sc0 from step (\d+)", sim.output()).group(1))
         _, _, x = frames(cfg["logger"]["database"], "sensors", "sc0")

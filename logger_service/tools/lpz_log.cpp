@@ -72,13 +72,16 @@ int print_check(const Reader& reader, int64_t run) {
   for (const auto& s : report.sources) {
     const auto& c = s.source.recorded;
     std::printf("%-5s %-22s rows %lld, logger counted %llu received of %llu expected, "
-                "missing by step scan %llu, restarts %llu, malformed %llu\n",
+                "missing by step scan %llu, restarts %llu, malformed %llu",
                 s.ok() ? "OK" : "LOSS", s.source.label().c_str(), static_cast<long long>(s.rows),
                 static_cast<unsigned long long>(c.received),
                 static_cast<unsigned long long>(c.expected()),
                 static_cast<unsigned long long>(s.missing),
                 static_cast<unsigned long long>(s.restarts),
                 static_cast<unsigned long long>(c.malformed));
+    if (s.while_free > 0)
+      std::printf(", skipped while the robot ran free %llu", static_cast<unsigned long long>(s.while_free));
+    std::printf("\n");
     std::size_t shown = 0;
     for (const auto& gap : s.gaps) {
       if (++shown > 10) {

@@ -434,17 +434,21 @@ uint64_t expected_motor_frames(const SourceStats& stats, uint64_t server_steps, 
   if (spans.empty() || all == 0) return all;
   // The steps expected without regard to the driver: [begin, end).
   const uint64_t begin = stats.received == 0 || from_step_zero ? 0 : stats.first_step;
-  const uint64_t end = begin + all;
+  const uint64_t undriven = undriven_steps(spans, begin, begin + all);
+  // Frames that came while the robot counted as free (an answer in flight at a detach) are not missing ones.
+  return std::max(all - std::min(all, undriven), stats.received);
+}
+
+uint64_t undriven_steps(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to) {
   uint64_t undriven = 0;
   for (std::size_t i = 0; i < spans.size(); ++i) {
     if (spans[i].driven) continue;
-    const uint64_t from = i == 0 ? 0 : spans[i].from;
-    const uint64_t to = i + 1 < spans.size() ? spans[i + 1].from : std::numeric_limits<uint64_t>::max();
-    const uint64_t lo = std::max(from, begin), hi = std::min(to, end);
+    const uint64_t span_from = i == 0 ? 0 : spans[i].from;  // before the first span: as the first
+    const uint64_t span_to = i + 1 < spans.size() ? spans[i + 1].from : std::numeric_limits<uint64_t>::max();
+    const uint64_t lo = std::max(span_from, from), hi = std::min(span_to, to);
     if (hi > lo) undriven += hi - lo;
   }
-  // Frames that came while the robot counted as free (an answer in flight at a detach) are not missing ones.
-  return std::max(all - std::min(all, undriven), stats.received);
+  return undriven;
 }
 
 uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero) {

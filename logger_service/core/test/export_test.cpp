@@ -209,6 +209,37 @@ TEST(Check, ReportsGaps) {
   EXPECT_FALSE(report.ok());
 }
 
+// A killed agent, its robot free from step 3, an heir from step 7: the motors
+// skip 3..6, which is no loss; a frame lost while driven (step 8) is one.
+TEST(Check, MotorsSkippedWhileTheRobotRanFreeAreNoLoss) {
+  test::TempDir dir;
+  const auto path = dir.file("free.sqlite");
+  int64_t run = 0;
+  for (const bool lose_one : {false, true}) {
+    {
+      auto store = Store::open(path);
+      run = store.begin_run({});
+      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+      const auto other = store.add_source(run, "motors", "r2", {"y[0]"});
+      store.add_event(run, "r", 0, 0, kDriverEvent, "");
+      store.add_event(run, "r", 0, 0, kDriverEvent, "victim");
+      store.add_event(run, "r", 3, 0.03, kDriverEvent, "");
+      store.add_event(run, "r", 7, 0.07, kDriverEvent, "heir");
+      for (uint64_t step : {0, 1, 2, 7, 8, 9})
+        if (!(lose_one && step == 8)) store.append(m, step, 0, {1.0});
+      for (uint64_t step : {0, 1, 2, 7, 8, 9}) store.append(other, step, 0, {1.0});  // no driver events: a loss
+    }
+    const auto report = check(Reader::open(path), run);
+    ASSERT_EQ(report.sources.size(), 2u);
+    const auto& r = report.sources[0];
+    EXPECT_EQ(r.while_free, 4u);
+    EXPECT_EQ(r.missing, lose_one ? 1u : 0u);
+    EXPECT_EQ(r.ok(), !lose_one);
+    EXPECT_EQ(report.sources[1].missing, 4u) << "another robot's events do not count";
+    EXPECT_FALSE(report.sources[1].ok());
+  }
+}
+
 TEST(Guilogger, RobotWithoutAgentGetsItsOwnFile) {
   test::TempDir dir;
   const auto path = dir.file("robots.sqlite");

@@ -43,10 +43,11 @@ std::string csv_field(const std::string& text);
 struct SourceCheck {
   SourceInfo source;
   int64_t rows = 0;          // rows in the table
-  uint64_t missing = 0;      // missing frames found by scanning the steps
+  uint64_t missing = 0;      // missing frames found by scanning the steps (not counting while_free)
+  uint64_t while_free = 0;   // motors: steps skipped while the robot ran free (kDriverEvent): no loss
   uint64_t restarts = 0;     // step went backwards
   std::vector<GapRow> gaps;  // gaps the logger recorded
-  bool ok() const { return missing == 0 && source.recorded.gaps == 0 && source.recorded.malformed == 0
+  bool ok() const { return missing == 0 && source.recorded.gaps <= while_free && source.recorded.malformed == 0
                            && static_cast<uint64_t>(rows) == source.recorded.received; }
 };
 struct CheckReport {

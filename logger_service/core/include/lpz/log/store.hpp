@@ -62,6 +62,12 @@ struct DriveSpan {
   uint64_t from = 0;
   bool driven = false;
 };
+// Steps in [from, to) in which the robot was not driven.
+uint64_t undriven_steps(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to);
+// The logger records each change of a robot's driver as an event of the robot
+// (source: the robot id) of this kind, its text the agent ("" when free), so
+// that a check of the database afterwards knows the spans too.
+inline constexpr const char* kDriverEvent = "driver";
 // What a robot's motor stream should hold: expected_frames, counting only the
 // steps in which it was driven. `spans` in the order announced; the state
 // before the first span is taken to be the first span's.
