@@ -505,25 +505,24 @@ void SimServer::take_record_progress() {
 }
 
 // Flow control (sim::LoggerFlow): before publishing step k, every logger must
-// have taken the frames of each of our robots up to k - logger_window. A
-// logger that takes nothing for logger_timeout is given up (and waited for
-// again once it moves).
-// Step 0 is confirmed before step 1 is published: the first frame after
-// matching is the one a reader may miss (discovery is asymmetric; seen as a
-// logger without step 0 on a loaded machine), and it is still ours to resend.
-// A resent frame is harmless: loggers drop the duplicate, agents answer it
-// from their cache (which also repairs a logger's lost first motor frame).
+// have taken the frames of each of our robots up to k - logger_window, and
+// step 0 before step 1. A logger that takes nothing for logger_timeout is
+// given up (and waited for again once it moves).
+// While step 1 waits, step 0 is resent (the first frame after matching is the
+// one a reader may miss: discovery is asymmetric; seen as a logger without
+// step 0 on a loaded machine). A resent frame is harmless: loggers drop the
+// duplicate, agents answer it from their cache (which also brings a logger's
+// lost first motor frame again).
 void SimServer::wait_for_loggers() {
-  const bool confirm_first = step_ == 1;
-  auto done = [&] { return confirm_first ? logger_flow_.all_taken(1) : logger_flow_.may_publish(step_); };
-  if (done()) return;  // the hot path: one comparison
+  if (logger_flow_.may_publish(step_)) return;  // the hot path
   const auto start = Clock::now();
   auto last_send = start;
   do {
     signal_->wait(10ms);
     take_record_progress();
     const auto now = Clock::now();
-    if (confirm_first && !done() && now - last_send > std::chrono::duration<double>(config_.resend_after)) {
+    if (step_ == 1 && !logger_flow_.may_publish(step_) &&
+        now - last_send > std::chrono::duration<double>(config_.resend_after)) {
       for (auto& r : robots_) r->sensors.write(r->frame);
       resends_ += robots_.size();
       last_send = now;
@@ -538,7 +537,7 @@ void SimServer::wait_for_loggers() {
       handle_commands();
       if (quit_) break;
     }
-  } while (!done());
+  } while (!logger_flow_.may_publish(step_));
   ++logger_waits_;
   logger_wait_s_ += std::chrono::duration<double>(Clock::now() - start).count();
 }

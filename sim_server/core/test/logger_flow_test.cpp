@@ -28,12 +28,15 @@ TEST(LoggerFlow, WindowZeroNeverWaits) {
   EXPECT_TRUE(flow.may_publish(1u << 30));
 }
 
-// An expected logger that has taken nothing holds back step `window`: steps
-// 0..window-1 are untaken, as many as a history of `window` frames keeps.
-TEST(LoggerFlow, AnExpectedLoggerThatTookNothingAllowsExactlyTheWindow) {
+// An expected logger that has taken nothing holds back step 1: step 0 is
+// confirmed first. Then at most `window` frames are untaken, as many as a
+// history of `window` frames keeps.
+TEST(LoggerFlow, AnExpectedLoggerConfirmsStepZeroFirst) {
   LoggerFlow flow(256);
   flow.expect("log0", "r0", t0);
-  EXPECT_EQ(first_held(flow), 256u);
+  EXPECT_EQ(first_held(flow), 1u);
+  flow.progress("log0", "r0", 0, t0);
+  EXPECT_EQ(first_held(flow), 257u);
 }
 
 // Having taken up to step k, steps k+1..k+window may be out untaken.
@@ -55,7 +58,7 @@ TEST(LoggerFlow, TheSlowestLoggerAndRobotHoldTheRun) {
   flow.expect("log1", "r0", t0);
   flow.progress("log0", "r0", 500, t0);
   flow.progress("log1", "r0", 500, t0);
-  EXPECT_EQ(first_held(flow), 100u) << "log0 has taken nothing of r1";
+  EXPECT_EQ(first_held(flow), 1u) << "log0 has taken nothing of r1, not even step 0";
   flow.progress("log0", "r1", 300, t0);
   EXPECT_EQ(first_held(flow), 401u);
   flow.progress("log0", "r1", 700, t0);
@@ -93,25 +96,28 @@ namespace lpz::sim {
 namespace {
 
 // The server confirms step 0 with every logger before it publishes step 1.
-TEST(LoggerFlow, AllTakenTellsWhenEveryLoggerHasTheFirstSteps) {
+TEST(LoggerFlow, StepOneWaitsForEveryLoggerToTakeStepZero) {
   LoggerFlow flow(256);
-  EXPECT_TRUE(flow.all_taken(1)) << "no loggers: nothing to confirm";
   flow.expect("log0", "r0", t0);
   flow.expect("log1", "r0", t0);
-  EXPECT_FALSE(flow.all_taken(1));
+  EXPECT_TRUE(flow.may_publish(0));
+  EXPECT_FALSE(flow.may_publish(1));
   flow.progress("log0", "r0", 0, t0);
-  EXPECT_FALSE(flow.all_taken(1)) << "log1 has not taken step 0";
+  EXPECT_FALSE(flow.may_publish(1)) << "log1 has not taken step 0";
   flow.progress("log1", "r0", 0, t0);
-  EXPECT_TRUE(flow.all_taken(1));
-  EXPECT_FALSE(flow.all_taken(2));
-  EXPECT_TRUE(LoggerFlow(0).all_taken(1000)) << "window 0: flow control is off";
+  EXPECT_TRUE(flow.may_publish(1));
+  EXPECT_TRUE(LoggerFlow(256).may_publish(1)) << "no loggers: nothing to confirm";
+  LoggerFlow off(0);
+  off.expect("log0", "r0", t0);
+  EXPECT_TRUE(off.may_publish(1000)) << "window 0: flow control is off";
 }
 
 TEST(LoggerFlow, AGivenUpLoggerIsNotWaitedForToConfirm) {
   LoggerFlow flow(256);
   flow.expect("log0", "r0", t0);
+  EXPECT_FALSE(flow.may_publish(1));
   flow.give_up_silent(t0 + 6s, 5s);
-  EXPECT_TRUE(flow.all_taken(1));
+  EXPECT_TRUE(flow.may_publish(1));
 }
 
 }  // namespace

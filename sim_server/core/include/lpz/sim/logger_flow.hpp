@@ -2,7 +2,10 @@
 // server publishes step k only when every logger it waits for has taken each
 // robot's frames up to k - window, so no more than `window` frames are ever
 // untaken, and all of them are still in the writers' history (window <= depth).
-// Pure bookkeeping: the server feeds it RecordProgress and its clock.
+// Step 0 is confirmed first: nothing after it is published until every logger
+// waited for has taken it (the first frame after matching is the one a reader
+// may miss, and the server can still resend it). Pure bookkeeping: the server
+// feeds it RecordProgress and its clock.
 #pragma once
 
 #include <chrono>
@@ -29,10 +32,10 @@ class LoggerFlow {
   // Gives up the loggers that took nothing for `timeout`; returns their ids.
   std::vector<std::string> give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout);
 
-  // The hot path, once per step: one comparison.
-  bool may_publish(uint64_t step) const { return window_ == 0 || step < floor_ + window_; }
-  // Every logger waited for has taken the first `steps` steps (true without loggers or with window 0).
-  bool all_taken(uint64_t steps) const { return window_ == 0 || floor_ >= steps; }
+  // The hot path, once per step.
+  bool may_publish(uint64_t step) const {
+    return window_ == 0 || (step < floor_ + window_ && (step == 0 || floor_ > 0));
+  }
   uint32_t window() const { return window_; }
 
  private:
