@@ -54,9 +54,10 @@ class Agent {
   // the controller learn (learn_pending) and writes the internals (publish).
   // step_mutex_ orders them, so step k's learning always precedes step k+1's
   // action. Only the handler takes from the sensor reader (Fast DDS holds the
-  // reader's locks while it calls it; a take from another thread can deadlock). Nothing but the motors is written on the middleware's thread, and
-  // nothing is written while step_mutex_ is held by our thread: a write that
-  // waits for acknowledgements needs the middleware's thread free.
+  // reader's locks while it calls it; a take from another thread can
+  // deadlock). Nothing but the motors is written on the middleware's thread,
+  // and nothing is written while step_mutex_ is held by our thread: a write
+  // that waits for acknowledgements needs the middleware's thread free.
   void on_sensors();
   void answer(const SensorFrame& frame);
   void learn_pending();
