@@ -75,13 +75,17 @@ int main(int argc, char** argv) {
     lpz::logger::LoggerService service(*participant, store, run, config);
     const auto summary = service.run(g_stop);
     const std::string json = "{\"frames\": " + std::to_string(summary.frames) +
-                             ", \"missing\": " + std::to_string(summary.missing) + "}";
+                             ", \"missing\": " + std::to_string(summary.missing) +
+                             ", \"died_with_driver\": " + std::to_string(summary.died_with_driver) + "}";
     store.end_run(run, utc_now(), json);
     std::cout << summary.text;
     if (summary.missing > 0) {
       spdlog::error("{} frames were missing: see the lines marked MISSING above", summary.missing);
       return 5;
     }
+    if (summary.died_with_driver > 0)
+      spdlog::warn("{} motor frames died with the agent that sent them (killed before every reader had them): "
+                   "not a loss of the recording, see above", summary.died_with_driver);
     spdlog::info("run {} recorded: {} frames, none missing, in {}", run, summary.frames, db_path);
     return 0;
   } catch (const lpz::config::ConfigError& e) {

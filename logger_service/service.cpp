@@ -59,16 +59,19 @@ LoggerService::~LoggerService() = default;
 
 void LoggerService::discover() {
   for (const auto& d : drive_.take()) {
+    const std::string previous_driver = driver_[d.robot_id];
     driver_[d.robot_id] = d.agent_id;
     auto& spans = drive_spans_[d.robot_id];
     const bool driven = !d.agent_id.empty();
     if (spans.empty() || spans.back().driven != driven) {
-      spans.push_back(log::DriveSpan{d.step, driven});
+      const bool died = !driven && d.state == DriveState::lost;
+      spans.push_back(log::DriveSpan{d.step, driven, died});
       // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
       double period = 0.01;
       for (const auto& s : streams_)
         if (s->kind == "sensors" && s->name == d.robot_id) period = s->control_period;
-      store_.add_event(run_, d.robot_id, d.step, static_cast<double>(d.step) * period, log::kDriverEvent, d.agent_id);
+      store_.add_event(run_, d.robot_id, d.step, static_cast<double>(d.step) * period,
+                       died ? log::kDriverDiedEvent : log::kDriverEvent, died ? previous_driver : d.agent_id);
     }
   }
   for (const auto& d : robots_.take()) {
@@ -297,6 +300,7 @@ LoggerSummary LoggerService::summarize() {
   for (const auto& r : store_.report()) {
     if (r.run != run_) continue;
     uint64_t expected = r.stats.expected();
+    uint64_t died_with_driver = 0;
     // Per-step streams only (internals and poses may come every k-th step):
     // frames after the last one received are missing too, if the sim says it
     // went further; and those before the first, if we were there from step 0.
@@ -308,18 +312,26 @@ LoggerSummary LoggerService::summarize() {
           start != from_start_.end() && (r.kind == "sensors" ? start->second.sensors : start->second.motors);
       const auto stopped = stopped_sims_.find(sim->second);
       const uint64_t server_steps = stopped != stopped_sims_.end() ? stopped->second : 0;
-      // Motors come only while the robot is driven: no frames are missing while it ran free.
+      // Motors come only while the robot is driven: no frames are missing while it ran free,
+      // and those a driver took with it when it died are named apart.
       const auto spans = drive_spans_.find(r.name);
-      expected = r.kind == "motors" && spans != drive_spans_.end()
-                     ? log::expected_motor_frames(r.stats, server_steps, from_start, spans->second)
-                     : log::expected_frames(r.stats, server_steps, from_start);
+      if (r.kind == "motors" && spans != drive_spans_.end()) {
+        const auto account =
+            log::account_motor_frames(r.stats, store_.gaps(r.id), server_steps, from_start, spans->second);
+        expected = account.expected;
+        died_with_driver = account.absent.with_dead_driver;
+      } else {
+        expected = log::expected_frames(r.stats, server_steps, from_start);
+      }
     }
     const uint64_t missing = expected - r.stats.received;
     summary.frames += r.stats.received;
     summary.missing += missing;
+    summary.died_with_driver += died_with_driver;
     text << r.kind << " " << r.name << ": " << r.stats.received << " of " << expected << " frames";
     if (r.stats.received > 0) text << " (steps " << r.stats.first_step << ".." << r.stats.last_step << ")";
     if (missing > 0) text << ", " << missing << " MISSING";
+    if (died_with_driver > 0) text << ", " << died_with_driver << " died with the agent that drove it";
     if (r.stats.duplicates > 0) text << ", " << r.stats.duplicates << " duplicates dropped";
     text << "\n";
   }

@@ -28,6 +28,10 @@ struct LoggerConfig {
 struct LoggerSummary {
   uint64_t frames = 0;
   uint64_t missing = 0;  // frames known to be missing (gaps, and steps short of the sims' last step)
+  // Motor frames an agent took with it when it died (killed, its host lost):
+  // answers that may have reached the server but no logger. Not the
+  // recording's loss, so not `missing`; named in `text`.
+  uint64_t died_with_driver = 0;
   std::string text;      // one line per source
 };
 

@@ -238,8 +238,9 @@ void RobotBridge::handle_attach_requests() {
   }
 }
 
-void RobotBridge::attach(const std::string& agent_id, const std::string& message) {
+void RobotBridge::attach(const std::string& agent_id, const std::string& message, bool driver_died) {
   driver_ = agent_id;
+  driver_lost_ = driver_died;
   driven_since_ = step_;
   // Zeros until the new driver answers; it has motor_timeout for its first answer before it counts as silent.
   watchdog_ = ecb::MotorWatchdog(to_ms(config_.motor_timeout));
@@ -248,7 +249,7 @@ void RobotBridge::attach(const std::string& agent_id, const std::string& message
   answer_step_ = step_;
   alive_nodes_when_answered_ = nodes_.alive_writers();
   publish_drive(message);
-  publish_event(agent_id.empty() ? "detach" : "attach", message);
+  publish_event(!agent_id.empty() ? "attach" : driver_died ? "agent_lost" : "detach", message);
   spdlog::info("{}", message);
 }
 
@@ -288,7 +289,8 @@ void RobotBridge::release_dead_driver(Clock::time_point now) {
   if (stopped) {
     attach("", "agent " + driver_ + " stopped: robot " + config_.robot_id + " is free");
   } else if (watchdog_.expired(now) && nodes_.alive_writers() < alive_nodes_when_answered_) {
-    attach("", "agent " + driver_ + " is silent and its process is gone: robot " + config_.robot_id + " is free");
+    attach("", "agent " + driver_ + " is silent and its process is gone: robot " + config_.robot_id + " is free",
+           /*driver_died=*/true);
   }
 }
 
@@ -314,8 +316,8 @@ void RobotBridge::publish_description() {
 }
 
 void RobotBridge::publish_drive(const std::string& message) {
-  drive_.write(DriveStatus{config_.robot_id, driver_, config_.id, driver_.empty() ? DriveState::free : DriveState::driven,
-                           driven_since_, message});
+  const DriveState state = !driver_.empty() ? DriveState::driven : driver_lost_ ? DriveState::lost : DriveState::free;
+  drive_.write(DriveStatus{config_.robot_id, driver_, config_.id, state, driven_since_, message});
 }
 
 void RobotBridge::publish_event(const std::string& kind, const std::string& text) {

@@ -85,7 +85,8 @@ class RobotBridge {
   void handle_attach_requests();
   void take_motors(Clock::time_point now);
   void release_dead_driver(Clock::time_point now);
-  void attach(const std::string& agent_id, const std::string& message);
+  // agent_id empty: the robot is free again (driver_died: its driver vanished without detaching).
+  void attach(const std::string& agent_id, const std::string& message, bool driver_died = false);
   // The board.
   std::vector<double> guard_motors(Clock::time_point now);
   void exchange(const std::vector<double>& motors);
@@ -119,6 +120,7 @@ class RobotBridge {
   std::vector<MotorFrame> inbox_;
 
   std::string driver_;                  // agent id, empty when free
+  bool driver_lost_ = false;            // free because the last driver died (DriveState::lost)
   uint64_t driven_since_ = 0;
   int alive_nodes_when_answered_ = 0;   // writers alive on lpz/nodes while the driver still answered
   bool board_stopped_ = false;          // we sent MOTOR_STOP since the last handshake / MOTOR_START

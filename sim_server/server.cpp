@@ -55,6 +55,7 @@ struct SimServer::Robot {
   dds::Writer<RobotPose> pose;
   dds::Reader<MotorFrame> motors;
   std::string driver;            // agent id, empty when free
+  bool driver_lost = false;      // free because the last driver died (DriveState::lost)
   uint64_t driven_since = 0;
   std::vector<double> x, y;      // current sensors, motors to apply
   bool answered = false;         // lockstep: motors for the current step arrived
@@ -172,7 +173,10 @@ void SimServer::announce() {
 
 void SimServer::publish_drive(const Robot& r, const std::string& message) {
   drive_.write(DriveStatus{r.description.robot_id, r.driver, config_.id,
-                           r.driver.empty() ? DriveState::free : DriveState::driven, r.driven_since, message});
+                           !r.driver.empty() ? DriveState::driven
+                           : r.driver_lost   ? DriveState::lost
+                                             : DriveState::free,
+                           r.driven_since, message});
 }
 
 void SimServer::publish_event(const std::string& kind, const std::string& text) {
@@ -193,6 +197,7 @@ SimServer::Robot* SimServer::find_robot_for(const AttachRequest& req) {
 
 void SimServer::attach(Robot& r, const std::string& agent_id, const std::string& message) {
   r.driver = agent_id;
+  r.driver_lost = false;
   r.driven_since = step_;
   r.answered = false;
   r.driver_seen_alive = false;
@@ -204,12 +209,13 @@ void SimServer::attach(Robot& r, const std::string& agent_id, const std::string&
 }
 
 // A robot without a driver gets safe (zero) motors.
-void SimServer::release(Robot& r, const std::string& kind, const std::string& message) {
+void SimServer::release(Robot& r, Release why, const std::string& message) {
   std::fill(r.y.begin(), r.y.end(), 0.0);
   r.driver.clear();
+  r.driver_lost = why == Release::driver_died;
   r.driven_since = step_;
   publish_drive(r, message);
-  publish_event(kind, message);
+  publish_event(r.driver_lost ? "agent_lost" : "detach", message);
   spdlog::warn("{}", message);
 }
 
@@ -227,7 +233,7 @@ void SimServer::check_drivers_alive() {
     if (alive > 0 || (!r->driver_liveliness_tracked && matched > 0)) {
       r->driver_seen_alive = true;
     } else if (r->driver_seen_alive) {
-      release(*r, "agent_lost", "lost agent " + r->driver + " of robot " + r->description.robot_id + " at step " +
+      release(*r, Release::driver_died, "lost agent " + r->driver + " of robot " + r->description.robot_id + " at step " +
                                     std::to_string(step_) + " (no liveliness); zero motors until an agent attaches");
     }
   }
@@ -246,7 +252,7 @@ void SimServer::handle_attach_requests() {
     if (req.detach) {
       for (auto& r : robots_)
         if (r->driver == req.agent_id)
-          release(*r, "detach", "agent " + req.agent_id + " detached from " + r->description.robot_id);
+          release(*r, Release::detached, "agent " + req.agent_id + " detached from " + r->description.robot_id);
       continue;
     }
     Robot* r = find_robot_for(req);

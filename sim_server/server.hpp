@@ -66,7 +66,8 @@ class SimServer {
   void handle_attach_requests();
   void handle_commands();
   void attach(Robot& robot, const std::string& agent_id, const std::string& message);
-  void release(Robot& robot, const std::string& kind, const std::string& message);
+  enum class Release { detached, driver_died };
+  void release(Robot& robot, Release why, const std::string& message);
   void check_drivers_alive();
   bool waiting_for_agents();
   std::vector<Parameter> parameters() const;

@@ -306,7 +306,8 @@ class Bridge(ProcessTest):
         for _ in range(50):  # and they stay neutral: no stale motors
             self.assertTrue(neutral(self.pulses()), self.pulses())
             time.sleep(0.01)
-        wait_for(lambda: self.drive(probe)["state"] == "free", 3, "the robot of a dead agent to be freed")
+        # Freed as "lost", not "free": the dead agent's last answers may never reach the logger.
+        wait_for(lambda: self.drive(probe)["state"] == "lost", 3, "the robot of a dead agent to be freed")
         self.assertIn("process is gone", self.drive(probe)["message"])
 
         agent2 = self.start_agent(path, name="agent2")
@@ -317,6 +318,8 @@ class Bridge(ProcessTest):
         self.stop(agent2, "agent")
         self.stop(logger, "logger")
         self.assertTrue(self.events("motor_stop"), "the stop is an event in the log")
+        died = self.events("driver_died")
+        self.assertEqual([(e[0], e[4]) for e in died], [(ROBOT, "sox0")], "the logger recorded the driver's death")
         print(f"\nneutral servos {latency * 1000:.0f} ms after SIGKILL of the agent")
 
     def test_dimensions(self):

@@ -115,13 +115,33 @@ class Runtime(ProcessTest):
         self.assertEqual(logger.wait(30), 0, logger.output()[-3000:])
         self.assertIn("none missing", logger.output())
         self.assertNotIn("took no frames", sim.output())
-        # ... and the check of the database afterwards agrees: the motors skipped steps while the robot ran free.
-        check = subprocess.run([LPZ_LOG, "check", "--db", cfg["logger"]["database"]], capture_output=True, text=True)
-        self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
-        self.assertRegex(check.stdout, r"OK\s+motors:sc0 .*skipped while the robot ran free [1-9]")
         lost = int(re.search(r"lost agent victim of robot sc0 at step (\d+)", sim.output()).group(1))
         healed = int(re.search(r"agent heir drives sc0 from step (\d+)", sim.output()).group(1))
-        _, _, x = frames(cfg["logger"]["database"], "sensors", "sc0")
+        db = cfg["logger"]["database"]
+        # The server said the driver died (DriveState lost), and the logger recorded it so.
+        con = sqlite3.connect(db)
+        died_events = con.execute("select step, text from events where kind='driver_died' and source='sc0'").fetchall()
+        con.close()
+        self.assertEqual(died_events, [(lost, "victim")])
+        # The victim's answer to step lost-1 may have reached the sim but not the logger when the SIGKILL came
+        # between the two sends (CI saw it once in ~25 runs): such frames died with the agent, are named, and are
+        # not the recording's loss. Exactly those, no more.
+        m_steps, _, _ = frames(db, "motors", "sc0")
+        last_of_victim = max(k for k in m_steps if k < lost)
+        died = lost - 1 - last_of_victim
+        print(f"motor frames that died with the agent: {died}", file=sys.stderr)
+        if died:
+            self.assertIn(f"motors sc0: {len(m_steps)} of {len(m_steps)} frames", logger.output())
+            self.assertIn(f", {died} died with the agent that drove it", logger.output())
+        else:
+            self.assertNotIn("died with the agent", logger.output())
+        # ... and the check of the database afterwards agrees: the motors skipped steps while the robot ran free.
+        check = subprocess.run([LPZ_LOG, "check", "--db", db], capture_output=True, text=True)
+        self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
+        self.assertRegex(check.stdout, r"OK\s+motors:sc0 .*skipped while the robot ran free [1-9]")
+        if died:
+            self.assertIn(f"died with the agent that drove it {died}", check.stdout)
+        _, _, x = frames(db, "sensors", "sc0")
         for k in range(lost + 1, healed):
             self.assertEqual(x[k], [0.0, 0.0], f"step {k}: a robot without agent has zero motors")
 

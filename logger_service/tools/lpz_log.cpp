@@ -81,6 +81,8 @@ int print_check(const Reader& reader, int64_t run) {
                 static_cast<unsigned long long>(c.malformed));
     if (s.while_free > 0)
       std::printf(", skipped while the robot ran free %llu", static_cast<unsigned long long>(s.while_free));
+    if (s.with_dead_driver > 0)
+      std::printf(", died with the agent that drove it %llu", static_cast<unsigned long long>(s.with_dead_driver));
     std::printf("\n");
     std::size_t shown = 0;
     for (const auto& gap : s.gaps) {

@@ -29,7 +29,10 @@ void print(const lpz::RobotDescription& d) {
 
 void print(const lpz::DriveStatus& s) {
   std::printf("drive robot=%s agent=%s state=%s since=%llu message=%s\n", s.robot_id.c_str(), s.agent_id.c_str(),
-              s.state == lpz::DriveState::driven ? "driven" : "free", static_cast<unsigned long long>(s.step),
+              s.state == lpz::DriveState::driven ? "driven"
+              : s.state == lpz::DriveState::lost ? "lost"
+                                                 : "free",
+              static_cast<unsigned long long>(s.step),
               s.message.c_str());
 }
 

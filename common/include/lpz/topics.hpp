@@ -158,7 +158,8 @@ struct AttachRequest {
   bool detach = false;
 };
 
-enum class DriveState : int32_t { free, driven };
+// lost: free because the driver died without detaching (see the IDL).
+enum class DriveState : int32_t { free, driven, lost };
 
 struct DriveStatus {
   std::string robot_id;

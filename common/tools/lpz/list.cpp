@@ -37,7 +37,10 @@ void print_robots(const Graph& graph, std::ostream& out) {
     const bool driven = d && d->state == DriveState::driven && !d->agent_id.empty();
     table.add({id, r.kind, r.sim_id, or_dash(r.world), r.lockstep ? "lockstep" : "free",
                std::to_string(r.sensor_names.size()), std::to_string(r.motor_names.size()),
-               driven ? d->agent_id : "(free)", driven ? std::to_string(d->step) : "-"});
+               driven                                   ? d->agent_id
+               : d && d->state == DriveState::lost     ? "(free: agent lost)"
+                                                        : "(free)",
+               driven ? std::to_string(d->step) : "-"});
   }
   if (table.empty()) {
     out << "no robots\n";

@@ -30,6 +30,7 @@ struct Source {
   std::vector<std::string> channels;
   std::vector<TablePart> parts;
   SequenceTracker sequence;
+  std::vector<StepGap> gaps;  // as in the gaps table
   bool counters_dirty = false;
 };
 
@@ -201,6 +202,11 @@ class Store::Impl {
     return find(source).sequence.stats();
   }
 
+  std::vector<StepGap> gaps(int64_t source) const {
+    std::lock_guard lock(mutex_);
+    return find(source).gaps;
+  }
+
   std::vector<SourceReport> report() const {
     std::lock_guard lock(mutex_);
     std::vector<SourceReport> reports;
@@ -234,7 +240,7 @@ class Store::Impl {
     insert.run();
     const int64_t id = db_.last_insert_rowid();
 
-    Source source{run, kind, name, channels, {}, SequenceTracker(options.step_interval), false};
+    Source source{run, kind, name, channels, {}, SequenceTracker(options.step_interval), {}, false};
     auto add_channel = db_.prepare(
         "INSERT INTO channels(source_id, position, name, table_name, column_name) "
         "VALUES(?,?,?,?,?)");
@@ -265,6 +271,7 @@ class Store::Impl {
     insert_gap_->bind(3, static_cast<int64_t>(step)).bind(4, static_cast<int64_t>(seen.missing));
     insert_gap_->bind(5, sim_time);
     insert_gap_->run();
+    find(source_id).gaps.push_back(StepGap{seen.previous_step, step});
   }
 
   Source& find(int64_t id) {
@@ -425,30 +432,51 @@ void Store::end_run(int64_t run, const std::string& ended_at, const std::string&
   impl_->end_run(run, ended_at, summary_json);
 }
 SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
+std::vector<StepGap> Store::gaps(int64_t source) const { return impl_->gaps(source); }
 std::vector<SourceReport> Store::report() const { return impl_->report(); }
 std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
 
-uint64_t expected_motor_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero,
-                               const std::vector<DriveSpan>& spans) {
-  const uint64_t all = expected_frames(stats, server_steps, from_step_zero);
-  if (spans.empty() || all == 0) return all;
-  // The steps expected without regard to the driver: [begin, end).
-  const uint64_t begin = stats.received == 0 || from_step_zero ? 0 : stats.first_step;
-  const uint64_t undriven = undriven_steps(spans, begin, begin + all);
-  // Frames that came while the robot counted as free (an answer in flight at a detach) are not missing ones.
-  return std::max(all - std::min(all, undriven), stats.received);
-}
-
-uint64_t undriven_steps(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to) {
-  uint64_t undriven = 0;
+AbsentMotors absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to) {
+  AbsentMotors absent;
+  if (to <= from) return absent;
+  if (spans.empty()) {
+    absent.missing = to - from;
+    return absent;
+  }
   for (std::size_t i = 0; i < spans.size(); ++i) {
-    if (spans[i].driven) continue;
     const uint64_t span_from = i == 0 ? 0 : spans[i].from;  // before the first span: as the first
     const uint64_t span_to = i + 1 < spans.size() ? spans[i + 1].from : std::numeric_limits<uint64_t>::max();
     const uint64_t lo = std::max(span_from, from), hi = std::min(span_to, to);
-    if (hi > lo) undriven += hi - lo;
+    if (hi <= lo) continue;
+    if (!spans[i].driven) {
+      absent.while_free += hi - lo;
+      continue;
+    }
+    // Driven. If the absence runs on to this driver's death, its last steps died with it.
+    const bool died_at_end = i + 1 < spans.size() && spans[i + 1].driver_died && span_to <= to;
+    (died_at_end ? absent.with_dead_driver : absent.missing) += hi - lo;
   }
-  return undriven;
+  return absent;
+}
+
+MotorAccount account_motor_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
+                                  bool from_step_zero, const std::vector<DriveSpan>& spans) {
+  MotorAccount account;
+  const auto add = [&](uint64_t from, uint64_t to) {
+    const AbsentMotors a = absent_motors(spans, from, to);
+    account.absent.while_free += a.while_free;
+    account.absent.with_dead_driver += a.with_dead_driver;
+    account.absent.missing += a.missing;
+  };
+  if (stats.received == 0) {
+    if (from_step_zero) add(0, server_steps);
+  } else {
+    if (from_step_zero) add(0, stats.first_step);
+    for (const auto& g : gaps) add(g.after_step + 1, g.next_step);
+    if (server_steps > stats.last_step + 1) add(stats.last_step + 1, server_steps);
+  }
+  account.expected = stats.received + account.absent.missing;
+  return account;
 }
 
 uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero) {

@@ -240,6 +240,36 @@ TEST(Check, MotorsSkippedWhileTheRobotRanFreeAreNoLoss) {
   }
 }
 
+// The victim answered step 2, the server took it, the logger never had it: the
+// agent was killed and declared lost at step 3 (kDriverDiedEvent). That frame
+// died with the agent; a clean detach at the same step would make it a loss.
+TEST(Check, TheLastFrameOfAKilledAgentIsNamedNotALoss) {
+  test::TempDir dir;
+  const auto path = dir.file("died.sqlite");
+  for (const bool died : {true, false}) {
+    int64_t run = 0;
+    {
+      auto store = Store::open(path);
+      run = store.begin_run({});
+      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+      store.add_event(run, "r", 0, 0, kDriverEvent, "victim");
+      if (died)
+        store.add_event(run, "r", 3, 0.03, kDriverDiedEvent, "victim");
+      else
+        store.add_event(run, "r", 3, 0.03, kDriverEvent, "");
+      store.add_event(run, "r", 7, 0.07, kDriverEvent, "heir");
+      for (uint64_t step : {0, 1, 7, 8, 9}) store.append(m, step, 0, {1.0});
+    }
+    const auto report = check(Reader::open(path), run);
+    ASSERT_EQ(report.sources.size(), 1u);
+    const auto& r = report.sources[0];
+    EXPECT_EQ(r.while_free, 4u);
+    EXPECT_EQ(r.with_dead_driver, died ? 1u : 0u);
+    EXPECT_EQ(r.missing, died ? 0u : 1u);
+    EXPECT_EQ(r.ok(), died);
+  }
+}
+
 TEST(Guilogger, RobotWithoutAgentGetsItsOwnFile) {
   test::TempDir dir;
   const auto path = dir.file("robots.sqlite");

@@ -5,8 +5,11 @@
 
 #include <atomic>
 #include <fstream>
+#include <optional>
+#include <set>
 #include <thread>
 
+#include "sequence.hpp"
 #include "test_util.hpp"
 
 namespace lpz::log {
@@ -148,28 +151,116 @@ TEST(ExpectedFrames, NothingReceived) {
   EXPECT_EQ(expected_frames(SourceStats{}, 100, false), 0u) << "never ours (e.g. a robot nobody drives: no motors)";
 }
 
-TEST(ExpectedMotorFrames, NoneAreMissingWhileTheRobotRanFree) {
-  // Driven from step 0, its agent killed: freed at step 506, 20000 steps in all.
+// A motor stream as the logger saw it: steps first..last received except `lost`.
+struct MotorStream {
+  SourceStats stats;
+  std::vector<StepGap> gaps;
+};
+MotorStream motor_stream(uint64_t first, uint64_t last, const std::set<uint64_t>& lost = {}) {
+  MotorStream m;
+  SequenceTracker tracker(1);
+  std::optional<uint64_t> previous;
+  for (uint64_t step = first; step <= last; ++step) {
+    if (lost.count(step)) continue;
+    if (tracker.observe(step).verdict == SequenceTracker::Verdict::gap) m.gaps.push_back({*previous, step});
+    previous = step;
+  }
+  m.stats = tracker.stats();
+  return m;
+}
+std::set<uint64_t> steps(uint64_t from, uint64_t to) {  // [from, to)
+  std::set<uint64_t> s;
+  for (uint64_t k = from; k < to; ++k) s.insert(k);
+  return s;
+}
+MotorAccount account(const MotorStream& m, uint64_t server_steps, bool from_step_zero,
+                     const std::vector<DriveSpan>& spans) {
+  return account_motor_frames(m.stats, m.gaps, server_steps, from_step_zero, spans);
+}
+
+TEST(Store, KeepsTheGapsItSaw) {
+  test::TempDir dir;
+  auto store = Store::open(dir.file("gaps.sqlite"));
+  const auto run = store.begin_run({});
+  const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+  for (uint64_t step : {0, 1, 4, 5, 9}) store.append(m, step, 0, {1.0});
+  const auto gaps = store.gaps(m);
+  ASSERT_EQ(gaps.size(), 2u);
+  EXPECT_EQ(gaps[0].after_step, 1u);
+  EXPECT_EQ(gaps[0].next_step, 4u);
+  EXPECT_EQ(gaps[1].after_step, 5u);
+  EXPECT_EQ(gaps[1].next_step, 9u);
+}
+
+TEST(MotorAccount, NoneAreMissingWhileTheRobotRanFree) {
+  // Driven from step 0, its agent detached at step 506, 20000 steps in all.
   const std::vector<DriveSpan> spans{{0, false}, {0, true}, {506, false}};
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 505), 20000, true, spans), 506u);
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 504), 20000, true, spans), 506u) << "step 505 lost";
+  EXPECT_EQ(account(motor_stream(0, 505), 20000, true, spans).expected, 506u);
+  EXPECT_EQ(account(motor_stream(0, 505), 20000, true, spans).absent.while_free, 20000u - 506u);
+  EXPECT_EQ(account(motor_stream(0, 504), 20000, true, spans).expected, 506u) << "step 505 lost";
 }
 
-TEST(ExpectedMotorFrames, AGapWhileFreeIsNotMissingButOneWhileDrivenIs) {
-  // Free from 506, an heir drives from 600: motors 0..505 and 600..999 (94 skipped steps).
+TEST(MotorAccount, AGapWhileFreeIsNotMissingButOneWhileDrivenIs) {
+  // Free from 506, an heir drives from 600: motors 0..505 and 600..999.
   const std::vector<DriveSpan> spans{{0, true}, {506, false}, {600, true}};
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 999, 94), 1000, true, spans), 906u);
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 999, 95), 1000, true, spans), 906u) << "one lost while driven";
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 899, 94), 1000, true, spans), 906u) << "the last 100 lost";
+  const auto free_gap = steps(506, 600);
+  EXPECT_EQ(account(motor_stream(0, 999, free_gap), 1000, true, spans).expected, 906u);
+  auto one_more = free_gap;
+  one_more.insert(700);
+  const auto lossy = account(motor_stream(0, 999, one_more), 1000, true, spans);
+  EXPECT_EQ(lossy.expected, 906u) << "one lost while driven";
+  EXPECT_EQ(lossy.absent.missing, 1u);
+  EXPECT_EQ(account(motor_stream(0, 899, free_gap), 1000, true, spans).expected, 906u) << "the last 100 lost";
 }
 
-TEST(ExpectedMotorFrames, AnAnswerInFlightAtTheDetachIsNoLoss) {
+TEST(MotorAccount, AnAnswerInFlightAtTheDetachIsNoLoss) {
   const std::vector<DriveSpan> spans{{0, true}, {100, false}};
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 100), 200, true, spans), 101u);
+  EXPECT_EQ(account(motor_stream(0, 100), 200, true, spans).expected, 101u);
 }
 
-TEST(ExpectedMotorFrames, WithoutSpansAsEveryStream) {
-  EXPECT_EQ(expected_motor_frames(received_steps(0, 89), 100, false, {}), 100u);
+TEST(MotorAccount, WithoutSpansAsEveryStream) {
+  EXPECT_EQ(account(motor_stream(0, 89), 100, false, {}).expected, 100u);
+  EXPECT_EQ(account(motor_stream(0, 89, {5, 6}), 100, false, {}).expected, 100u);
+}
+
+// The case CI met: the agent answered step 202, the server took the answer
+// and stepped on, the agent was SIGKILLed before the logger had its copy, and
+// the server declared it lost at step 203; an heir drives from 561.
+TEST(MotorAccount, TheLastAnswersOfAKilledAgentDiedWithIt) {
+  const std::vector<DriveSpan> spans{{0, true}, {203, false, true}, {561, true}};
+  const auto a = account(motor_stream(0, 3999, steps(202, 561)), 4000, true, spans);
+  EXPECT_EQ(a.absent.with_dead_driver, 1u);
+  EXPECT_EQ(a.absent.while_free, 561u - 203u);
+  EXPECT_EQ(a.absent.missing, 0u);
+  EXPECT_EQ(a.expected, 4000u - (561u - 202u)) << "none missing: every received frame expected";
+}
+
+TEST(MotorAccount, OnlyTheTailBeforeTheDeathDiedWithTheDriver) {
+  const std::vector<DriveSpan> spans{{0, true}, {203, false, true}, {561, true}};
+  // A gap that ends before the death (frames came after it) is the recording's loss.
+  auto lost = steps(203, 561);
+  lost.insert(100);
+  const auto a = account(motor_stream(0, 3999, lost), 4000, true, spans);
+  EXPECT_EQ(a.absent.missing, 1u);
+  EXPECT_EQ(a.absent.with_dead_driver, 0u);
+  // The same tail at a clean detach (free, not lost) is missing: a living agent's frames arrive.
+  const std::vector<DriveSpan> detached{{0, true}, {203, false}, {561, true}};
+  const auto b = account(motor_stream(0, 3999, steps(202, 561)), 4000, true, detached);
+  EXPECT_EQ(b.absent.missing, 1u);
+  EXPECT_EQ(b.absent.with_dead_driver, 0u);
+  // The heir's steps are not the dead driver's: losing its first frame is missing.
+  const auto c = account(motor_stream(0, 3999, steps(202, 562)), 4000, true, spans);
+  EXPECT_EQ(c.absent.with_dead_driver, 1u);
+  EXPECT_EQ(c.absent.missing, 1u);
+}
+
+TEST(MotorAccount, AnAgentKilledBeforeAnyFrameReachedTheLogger) {
+  // Free until 50, driven 50..79, killed: every answer of that driver died with it.
+  const std::vector<DriveSpan> spans{{0, false}, {50, true}, {80, false, true}};
+  const auto a = account(MotorStream{}, 100, true, spans);
+  EXPECT_EQ(a.absent.with_dead_driver, 30u);
+  EXPECT_EQ(a.absent.while_free, 70u);
+  EXPECT_EQ(a.expected, 0u);
 }
 
 TEST(Store, SplitsVeryWideSourcesOverContinuationTables) {

@@ -43,12 +43,15 @@ std::string csv_field(const std::string& text);
 struct SourceCheck {
   SourceInfo source;
   int64_t rows = 0;          // rows in the table
-  uint64_t missing = 0;      // missing frames found by scanning the steps (not counting while_free)
+  uint64_t missing = 0;      // missing frames found by scanning the steps (not the two below)
   uint64_t while_free = 0;   // motors: steps skipped while the robot ran free (kDriverEvent): no loss
+  uint64_t with_dead_driver = 0;  // motors: a killed driver's last steps (kDriverDiedEvent): not the recording's loss
   uint64_t restarts = 0;     // step went backwards
   std::vector<GapRow> gaps;  // gaps the logger recorded
-  bool ok() const { return missing == 0 && source.recorded.gaps <= while_free && source.recorded.malformed == 0
-                           && static_cast<uint64_t>(rows) == source.recorded.received; }
+  bool ok() const {
+    return missing == 0 && source.recorded.gaps <= while_free + with_dead_driver && source.recorded.malformed == 0 &&
+           static_cast<uint64_t>(rows) == source.recorded.received;
+  }
 };
 struct CheckReport {
   std::string integrity;  // "ok" or SQLite's problems

@@ -61,18 +61,44 @@ uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool f
 struct DriveSpan {
   uint64_t from = 0;
   bool driven = false;
+  // A free span that began because the driver died (DriveState::lost): the
+  // dead agent's last answers may have reached the server and no logger, and
+  // nobody can send them again.
+  bool driver_died = false;
 };
-// Steps in [from, to) in which the robot was not driven.
-uint64_t undriven_steps(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to);
 // The logger records each change of a robot's driver as an event of the robot
 // (source: the robot id) of this kind, its text the agent ("" when free), so
-// that a check of the database afterwards knows the spans too.
+// that a check of the database afterwards knows the spans too. A driver's
+// death is recorded as kDriverDiedEvent instead of a free kDriverEvent, its
+// text the dead agent.
 inline constexpr const char* kDriverEvent = "driver";
+inline constexpr const char* kDriverDiedEvent = "driver_died";
+
+// Why a robot's motor frames are absent in steps [from, to) (none came):
+struct AbsentMotors {
+  uint64_t while_free = 0;        // not driven: no frames were due
+  uint64_t with_dead_driver = 0;  // a driver's last steps before it died: its answers cannot come any more
+  uint64_t missing = 0;           // driven: lost by the recording
+};
+// `spans` in the order announced; the state before the first span is taken
+// to be the first span's.
+AbsentMotors absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to);
+
+// One run of frames missing inside a stream: none between after_step and next_step.
+struct StepGap {
+  uint64_t after_step = 0;
+  uint64_t next_step = 0;
+};
 // What a robot's motor stream should hold: expected_frames, counting only the
-// steps in which it was driven. `spans` in the order announced; the state
-// before the first span is taken to be the first span's.
-uint64_t expected_motor_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero,
-                               const std::vector<DriveSpan>& spans);
+// steps in which it was driven and in which its driver still lived, with the
+// absent steps (before the first frame, in `gaps`, after the last) sorted by
+// cause. A per-step stream (interval 1).
+struct MotorAccount {
+  uint64_t expected = 0;  // received + absent.missing
+  AbsentMotors absent;
+};
+MotorAccount account_motor_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
+                                  bool from_step_zero, const std::vector<DriveSpan>& spans);
 
 // One source's counters with its identity, for the logger's reports.
 struct SourceReport {
@@ -130,6 +156,8 @@ class Store {
   void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json);
 
   SourceStats stats(int64_t source) const;
+  // The gaps of a source so far, in order (the rows of the gaps table).
+  std::vector<StepGap> gaps(int64_t source) const;
   // Every source added through this Store, in the order added.
   std::vector<SourceReport> report() const;
   // Frames waiting in the open transaction (lost on kill -9).
