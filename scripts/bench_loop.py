@@ -17,8 +17,10 @@ Every participant is confined to loopback.
 """
 
 import argparse
+import atexit
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -97,6 +99,7 @@ def main():
     args = ap.parse_args()
 
     tmp = tempfile.mkdtemp(prefix="lpzbench_")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)
     with open(os.path.join(ROOT, "configs", "shortcircuit_sox.yaml")) as f:
         cfg = yaml.safe_load(f)
     cfg["experiment"]["steps"] = args.steps

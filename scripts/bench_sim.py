@@ -19,13 +19,13 @@ Loopback only.
 """
 
 import argparse
+import atexit
 import os
 import re
+import shutil
 import statistics
 import subprocess
-import sys
 import tempfile
-import time
 
 import yaml
 
@@ -112,6 +112,7 @@ def main():
                     help="scaling: measure a process per agent only up to this many robots")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="lpzbenchsim_")
+    atexit.register(shutil.rmtree, tmp, ignore_errors=True)
 
     physics, raw = physics_alone(args.build)
     print(f"Lockstep loop over DDS ({args.vendor}, sim_server + one controller_agent with Sox), "

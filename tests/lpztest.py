@@ -6,11 +6,12 @@ creates network namespaces of its own."""
 
 import copy
 import os
+import shutil
 import signal
 import sqlite3
 import subprocess
+import sys
 import tempfile
-import time
 import unittest
 
 import yaml
@@ -23,6 +24,34 @@ SIM = os.path.join(BUILD_DIR, "sim_server", "sim_server")
 AGENT = os.path.join(BUILD_DIR, "controller_agent", "controller_agent")
 LOGGER = os.path.join(BUILD_DIR, "logger_service", "logger_service")
 LPZ_LOG = os.path.join(BUILD_DIR, "logger_service", "lpz_log")
+
+
+def test_folder(test, prefix):
+    """A temporary folder for `test`, removed when the test passed; kept (and
+    named on stderr) when it failed, or always with LPZ_KEEP_TMP=1, so that
+    the processes' logs and the recording can be looked at."""
+    folder = tempfile.mkdtemp(prefix=prefix)
+
+    def clean_up():
+        # The result holds the test's failures by now (an _Outcome's own `success` is reset for each clean-up).
+        result = getattr(getattr(test, "_outcome", None), "result", None)
+        failed = result is not None and any(t is test for t, _ in result.failures + result.errors)
+        if not failed and not os.environ.get("LPZ_KEEP_TMP"):
+            shutil.rmtree(folder, ignore_errors=True)
+        else:
+            print(f"\n(kept {folder})", file=sys.stderr)
+
+    test.addCleanup(clean_up)
+    return folder
+
+
+def class_folder(cls, prefix):
+    """A temporary folder for a test class, removed after its last test and
+    class clean-ups (register it before them: clean-ups run last first)."""
+    folder = tempfile.mkdtemp(prefix=prefix)
+    if not os.environ.get("LPZ_KEEP_TMP"):
+        cls.addClassCleanup(shutil.rmtree, folder, ignore_errors=True)
+    return folder
 
 
 def default_config():
@@ -72,10 +101,10 @@ class ProcessTest(unittest.TestCase):
     """Base class: a temporary folder, processes cleaned up whatever happens."""
 
     def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="lpztest_")
+        self.tmp = test_folder(self, "lpztest_")
         self.procs = []
 
-    def tearDown(self):
+    def tearDown(self):  # before the folder's clean-up: the processes may still write to it
         for p in self.procs:
             p.close()
 

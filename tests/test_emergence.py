@@ -13,7 +13,7 @@ import math
 import sys
 import unittest
 
-from lpztest import ProcessTest, default_config, frames
+from lpztest import ProcessTest, frames
 import yaml
 import os
 

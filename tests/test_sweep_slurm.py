@@ -11,13 +11,12 @@ import csv
 import os
 import subprocess
 import sys
-import tempfile
 import time
 import unittest
 
 import yaml
 
-from lpztest import BUILD_DIR, DOMAIN, SOURCE_DIR
+from lpztest import BUILD_DIR, DOMAIN, SOURCE_DIR, class_folder, test_folder
 from test_sweep import sweep_doc
 
 SCRIPTS = os.path.join(SOURCE_DIR, "scripts")
@@ -51,7 +50,7 @@ class SlurmOffline(unittest.TestCase):
     """The Slurm backend's checks and its dry run: no cluster, no processes."""
 
     def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="lpzslurm_")
+        self.tmp = test_folder(self, "lpzslurm_")
 
     def sweep_cli(self, *args, env=None):
         return subprocess.run(["/usr/bin/python3", SWEEP] + list(args), capture_output=True, text=True, env=env)
@@ -137,7 +136,7 @@ class ClusterTest(unittest.TestCase):
     def setUpClass(cls):
         if WHY_NOT:
             raise unittest.SkipTest(WHY_NOT)
-        cls.tmp = tempfile.mkdtemp(prefix="lpzslurm_")
+        cls.tmp = class_folder(cls, "lpzslurm_")  # before the cluster's clean-up, so removed after it
         os.chmod(cls.tmp, 0o755)  # munged's socket is below it
         cls.cluster = minicluster.MiniCluster(os.path.join(cls.tmp, "cluster"),
                                               minicluster.free_port_pair(30000 + 4 * (DOMAIN % 1000)),
