@@ -5,6 +5,7 @@ shards and merge, metrics. The process tests use real executables over DDS
 
 import csv
 import os
+import re
 import signal
 import sqlite3
 import subprocess
@@ -15,7 +16,7 @@ import unittest
 import numpy as np
 import yaml
 
-from lpztest import BUILD_DIR, SOURCE_DIR, ProcessTest
+from lpztest import BUILD_DIR, SOURCE_DIR, ProcessTest, test_folder
 
 SCRIPTS = os.path.join(SOURCE_DIR, "scripts")
 SWEEP = os.path.join(SCRIPTS, "sweep.py")
@@ -73,8 +74,7 @@ class SweepFile(unittest.TestCase):
     """The grid and the checks of the sweep file (no processes)."""
 
     def load(self, doc, tmp_name="s.yaml"):
-        import tempfile
-        folder = tempfile.mkdtemp(prefix="lpzsweep_spec_")
+        folder = test_folder(self, "lpzsweep_spec_")
         path = os.path.join(folder, tmp_name)
         with open(path, "w") as f:
             yaml.safe_dump(doc, f)
@@ -146,8 +146,7 @@ class SweepFile(unittest.TestCase):
             spec.shard(sweep.runs, "0/3")
 
     def test_merge_of_shard_tables(self):
-        import tempfile
-        folder = tempfile.mkdtemp(prefix="lpzsweep_merge_")
+        folder = test_folder(self, "lpzsweep_merge_")
         head = ["run_id", "p", "seed", "status", "wall_time", "error", "m"]
         def write(name, rows):
             with open(os.path.join(folder, name), "w", newline="") as f:
@@ -218,6 +217,15 @@ class Isolation(SweepTest):
                     np.testing.assert_array_equal(rec[source][:, columns], alone[source][:, columns],
                                                   f"{label} {run.run_id} {source}")
                 self.assertEqual(counters(outs[label], run.run_id), [(0, 0, 0)] * len(rec))
+                # ... and its events: those of its robot and agent as alone (the driver events lpz_log check
+                # reads), the server's naming its robot; none of the batch's other runs.
+                events, alone_events = events_of(outs[label], run.run_id), events_of(outs["alone"], run.run_id)
+                ours = own_events(events)
+                self.assertEqual(ours, own_events(alone_events), label)
+                self.assertIn(("sc0", 0, "driver", "sox0"), ours, label)
+                self.assertIn("agent sox0 drives sc0 from step 0", [e[3] for e in events if e[2] == "attach"], label)
+                self.assertTrue(any(e[2] == "run_end" for e in events), label)
+                self.assertFalse([e for e in events if re.search(r"\b[ra]\d+\b", e[0] + " " + e[3])], label)
             # a batch's agents share one process: each run keeps its own agent's lines of its log
             with open(os.path.join(outs["batch"], run.run_id, "agent_sox0.log")) as f:
                 log = f.read()
@@ -227,6 +235,22 @@ class Isolation(SweepTest):
         domains = {domain_of(outs["separate"], r.run_id) for r in runs}
         self.assertEqual(len(domains), 2)
         self.assertTrue(all(140 <= d <= 232 for d in domains), domains)
+
+
+def events_of(out, run_id):
+    """(source, step, kind, text) of a run's recorded events, in order."""
+    con = sqlite3.connect(os.path.join(out, run_id, "run.sqlite"))
+    try:
+        return con.execute("select source, step, kind, text from events order by id").fetchall()
+    finally:
+        con.close()
+
+
+def own_events(events):
+    """The events of the robot sc0 and the agent sox0, but those whose presence is timing: the robot's free
+    state at step 0 (a logger that starts after the attach never sees it: DriveStatus keeps only the newest),
+    and the logger's from_step_0 notes (one, or a second once it is ready with the driver too)."""
+    return [e for e in events if e[0] in ("sc0", "sox0") and e != ("sc0", 0, "driver", "") and e[2] != "from_step_0"]
 
 
 def recording_of(out, run_id):

@@ -3,12 +3,15 @@ recording of a batch (one logger for many worlds) into one file per run that
 looks as if the run had been recorded alone."""
 
 import os
+import re
 import sqlite3
 
 import numpy as np
 
 # The tables beside the per-source data tables; copied (filtered) into a split recording.
 META_TABLES = ("runs", "sources", "channels", "gaps", "events", "parameter_changes", "parameters")
+# A batch's robots and agents are r<k> and a<k> (build.batch_config).
+BATCH_ID = re.compile(r"\b[ra]\d+\b")
 
 
 class Source:
@@ -68,9 +71,10 @@ def split(batch_db, run_db, renames, config_yaml, name):
     """Copies the sources of one run out of a batch recording into `run_db`.
 
     renames: batch id -> the run's own id (robots and agents). Sources, their
-    channels and gaps, the agents' parameters and parameter changes are copied;
-    the tables get the names they would have had in a recording of the run
-    alone; the run row keeps the batch's metadata with the run's own name and config."""
+    channels and gaps, the agents' parameters and parameter changes, and the
+    run's events are copied; the tables get the names they would have had in a
+    recording of the run alone; the run row keeps the batch's metadata with the
+    run's own name and config."""
     if os.path.exists(run_db):
         os.remove(run_db)
     con = sqlite3.connect(run_db)
@@ -88,6 +92,7 @@ def split(batch_db, run_db, renames, config_yaml, name):
             _copy_sources(con, batch_name, own_name, run_id, renames)
             for table in ("parameters", "parameter_changes"):
                 _copy_owned(con, table, batch_name, own_name)
+        _copy_events(con, run_id, renames)
         con.commit()
         con.execute("detach database b")
     finally:
@@ -112,6 +117,21 @@ def _copy_sources(con, batch_name, own_name, run_id, renames):
         con.execute("insert into channels select source_id, position, name, ? || substr(table_name, ?), column_name "
                     "from b.channels where source_id=?", (src["table_name"], len(old_table) + 1, src["id"]))
         con.execute("insert into gaps select * from b.gaps where source_id=?", (src["id"],))
+
+
+def _copy_events(con, run_id, renames):
+    """The run's events, renamed: those of its robot and agent (e.g. the logger's driver events, whose text is
+    the agent), and the server's that name only this run's robot and agent (its attach), or no run of the batch
+    at all (its run_end). Events about the batch's other runs stay out."""
+    def rename(text):
+        return BATCH_ID.sub(lambda m: renames.get(m.group(0), m.group(0)), text)
+
+    for source, step, sim_time, kind, text in con.execute(
+            "select source, step, sim_time, kind, text from b.events order by id").fetchall():
+        named = set(BATCH_ID.findall(text))
+        if source in renames or BATCH_ID.fullmatch(source) is None and named <= set(renames):
+            con.execute("insert into events(run_id, source, step, sim_time, kind, text) values (?,?,?,?,?,?)",
+                        (run_id, renames.get(source, source), step, sim_time, kind, rename(text)))
 
 
 def _tables_of(con, source_id):
