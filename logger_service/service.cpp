@@ -157,10 +157,19 @@ void LoggerService::announce_readiness() {
     if (ok && (!driven || have_internals)) {
       ready.push_back(robot);
       drivers.push_back(driver->second);
-      if (!from_start_.count(robot)) {
-        const auto state = sim_state_.find(sim);
-        const bool before_start = lockstep_[robot] && state != sim_state_.end() && state->second == NodeState::starting;
-        from_start_[robot] = FromStart{before_start, before_start && driven};
+      const auto state = sim_state_.find(sim);
+      const bool before_start = lockstep_[robot] && state != sim_state_.end() && state->second == NodeState::starting;
+      const auto known = from_start_.find(robot);
+      // Ready before the start: due from step 0; the motors too once ready with the driver (a server
+      // waits for a logger ready with its driver, so that may come second).
+      const bool update = known == from_start_.end() || (before_start && driven && !known->second.motors);
+      if (update) {
+        const bool sensors = known == from_start_.end() ? before_start : known->second.sensors;
+        from_start_[robot] = FromStart{sensors, before_start && driven};
+        // For `lpz_log check`: these streams are due from step 0 (and up to the server's run_end).
+        if (before_start)
+          store_.add_event(run_, robot, 0, 0.0, log::kFromStepZeroEvent,
+                           log::from_step_zero_text(sim, sensors, before_start && driven));
       }
     }
   }
@@ -316,8 +325,11 @@ LoggerSummary LoggerService::summarize() {
       // and those a driver took with it when it died are named apart.
       const auto spans = drive_spans_.find(r.name);
       if (r.kind == "motors" && spans != drive_spans_.end()) {
+        // From the steps held, sorted: during a hot swap both agents answer a few steps, interleaved.
+        log::StepGapFinder held;
+        store_.for_each_distinct_step(r.id, [&](uint64_t step) { held.observe(step); });
         const auto account =
-            log::account_motor_frames(r.stats, store_.gaps(r.id), server_steps, from_start, spans->second);
+            log::account_motor_frames(held.bounded(r.stats), held.gaps(), server_steps, from_start, spans->second);
         expected = account.expected;
         died_with_driver = account.absent.with_dead_driver;
       } else {

@@ -79,6 +79,9 @@ int print_check(const Reader& reader, int64_t run) {
                 static_cast<unsigned long long>(s.missing),
                 static_cast<unsigned long long>(s.restarts),
                 static_cast<unsigned long long>(c.malformed));
+    if (s.outside > 0)
+      std::printf(" (%llu of them before the first or after the last stored step)",
+                  static_cast<unsigned long long>(s.outside));
     if (s.while_free > 0)
       std::printf(", skipped while the robot ran free %llu", static_cast<unsigned long long>(s.while_free));
     if (s.with_dead_driver > 0)

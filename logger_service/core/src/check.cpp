@@ -28,6 +28,43 @@ std::vector<DriveSpan> drive_spans(const std::vector<EventRow>& events, const st
   }
   return spans;
 }
+
+// How far a robot's per-step streams were due, as far as the logger knew: from
+// step 0 (kFromStepZeroEvent) and up to its server's run_end (both recorded).
+struct StreamBounds {
+  bool sensors_from_zero = false, motors_from_zero = false;
+  uint64_t server_steps = 0;  // 0: unknown
+};
+StreamBounds stream_bounds(const std::vector<EventRow>& events, const std::string& robot) {
+  StreamBounds b;
+  std::string server;
+  for (const auto& e : events)
+    if (e.kind == kFromStepZeroEvent && e.source == robot) {
+      const auto f = parse_from_step_zero(e.text);
+      server = f.server;
+      b.sensors_from_zero = f.sensors;
+      b.motors_from_zero = f.motors;
+    }
+  if (!server.empty())
+    for (const auto& e : events)
+      if (e.kind == kRunEndEvent && e.source == server) b.server_steps = e.step;
+  return b;
+}
+
+// The frames absent from a per-step stream within the bounds, by cause.
+AbsentFrames absent_frames(const std::string& kind, const SourceStats& stats, const std::vector<StepGap>& gaps,
+                           const std::vector<DriveSpan>& spans, const StreamBounds& b) {
+  if (kind == "motors" && !spans.empty())
+    return account_motor_frames(stats, gaps, b.server_steps, b.motors_from_zero, spans).absent;
+  const bool from_zero = kind == "motors" ? b.motors_from_zero : b.sensors_from_zero;
+  AbsentFrames absent;
+  uint64_t between = 0;
+  for (const auto& g : gaps) between += g.next_step - g.after_step - 1;
+  SourceStats held = stats;  // the stored steps' bounds, the gaps between them
+  held.gaps = between;
+  absent.missing = expected_frames(held, b.server_steps, from_zero) - held.received;
+  return absent;
+}
 }  // namespace
 
 CheckReport check(const Reader& reader, int64_t run) {
@@ -41,17 +78,21 @@ CheckReport check(const Reader& reader, int64_t run) {
     // A robot's motors come only while it is driven: a jump over steps in which it ran free is no
     // loss, nor one over the last steps of a driver that died (the logger's own account).
     const auto spans = source.kind == "motors" ? drive_spans(events, source.name) : std::vector<DriveSpan>{};
-    std::vector<StepGap> gaps;
-    reader.for_each_step(source, [&](uint64_t step) {
-      const auto seen = recount.observe(step);
-      if (seen.verdict == SequenceTracker::Verdict::gap) gaps.push_back(StepGap{seen.previous_step, step});
-    });
+    reader.for_each_step(source, [&](uint64_t step) { recount.observe(step); });
     result.rows = reader.row_count(source);
-    if (source.kind == "motors" && !spans.empty() && source.step_interval <= 1) {
-      const auto account = account_motor_frames(recount.stats(), gaps, 0, false, spans);
-      result.while_free = account.absent.while_free;
-      result.with_dead_driver = account.absent.with_dead_driver;
-      result.missing = account.absent.missing;
+    const bool per_step = (source.kind == "sensors" || source.kind == "motors") && source.step_interval <= 1;
+    if (per_step) {
+      // What is absent from the steps held (sorted: two writers during a hot swap interleave), within the
+      // bounds the logger knew (a lost step 0 counts), and between the stored steps alone.
+      StepGapFinder held;
+      reader.for_each_distinct_step(source, [&](uint64_t step) { held.observe(step); });
+      const SourceStats stats = held.bounded(recount.stats());
+      const auto absent = absent_frames(source.kind, stats, held.gaps(), spans, stream_bounds(events, source.name));
+      const auto between = absent_frames(source.kind, stats, held.gaps(), spans, StreamBounds{});
+      result.missing = absent.missing;
+      result.outside = absent.missing - std::min(absent.missing, between.missing);
+      result.while_free = absent.while_free;
+      result.with_dead_driver = absent.with_dead_driver;
     } else {
       result.missing = recount.stats().gaps;
     }

@@ -259,6 +259,11 @@ void Reader::for_each_step(const SourceInfo& source,
   while (q.step()) visit(as_u64(q, 0));
 }
 
+void Reader::for_each_distinct_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const {
+  auto q = impl_->db.prepare("SELECT DISTINCT step FROM " + sql::quote(source.table) + " ORDER BY step");
+  while (q.step()) visit(as_u64(q, 0));
+}
+
 std::string Reader::integrity_check() const {
   auto q = impl_->db.prepare("PRAGMA integrity_check");
   std::string result;

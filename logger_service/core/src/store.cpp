@@ -30,7 +30,6 @@ struct Source {
   std::vector<std::string> channels;
   std::vector<TablePart> parts;
   SequenceTracker sequence;
-  std::vector<StepGap> gaps;  // as in the gaps table
   bool counters_dirty = false;
 };
 
@@ -202,9 +201,11 @@ class Store::Impl {
     return find(source).sequence.stats();
   }
 
-  std::vector<StepGap> gaps(int64_t source) const {
+  void for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) {
     std::lock_guard lock(mutex_);
-    return find(source).gaps;
+    // The open transaction's rows are visible to this connection too.
+    auto q = db_.prepare("SELECT DISTINCT step FROM " + sql::quote(find(source).parts.front().table) + " ORDER BY step");
+    while (q.step()) visit(static_cast<uint64_t>(q.column_int(0)));
   }
 
   std::vector<SourceReport> report() const {
@@ -240,7 +241,7 @@ class Store::Impl {
     insert.run();
     const int64_t id = db_.last_insert_rowid();
 
-    Source source{run, kind, name, channels, {}, SequenceTracker(options.step_interval), {}, false};
+    Source source{run, kind, name, channels, {}, SequenceTracker(options.step_interval), false};
     auto add_channel = db_.prepare(
         "INSERT INTO channels(source_id, position, name, table_name, column_name) "
         "VALUES(?,?,?,?,?)");
@@ -271,7 +272,6 @@ class Store::Impl {
     insert_gap_->bind(3, static_cast<int64_t>(step)).bind(4, static_cast<int64_t>(seen.missing));
     insert_gap_->bind(5, sim_time);
     insert_gap_->run();
-    find(source_id).gaps.push_back(StepGap{seen.previous_step, step});
   }
 
   Source& find(int64_t id) {
@@ -432,12 +432,32 @@ void Store::end_run(int64_t run, const std::string& ended_at, const std::string&
   impl_->end_run(run, ended_at, summary_json);
 }
 SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
-std::vector<StepGap> Store::gaps(int64_t source) const { return impl_->gaps(source); }
+void Store::for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) const {
+  impl_->for_each_distinct_step(source, visit);
+}
 std::vector<SourceReport> Store::report() const { return impl_->report(); }
 std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
 
-AbsentMotors absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to) {
-  AbsentMotors absent;
+std::string from_step_zero_text(const std::string& server, bool sensors, bool motors) {
+  std::string text = server + ":";
+  if (sensors) text += " sensors";
+  if (motors) text += " motors";
+  return text;
+}
+
+FromStepZero parse_from_step_zero(const std::string& text) {
+  FromStepZero f;
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos) return f;
+  f.server = text.substr(0, colon);
+  const std::string streams = " " + text.substr(colon + 1) + " ";
+  f.sensors = streams.find(" sensors ") != std::string::npos;
+  f.motors = streams.find(" motors ") != std::string::npos;
+  return f;
+}
+
+AbsentFrames absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to) {
+  AbsentFrames absent;
   if (to <= from) return absent;
   if (spans.empty()) {
     absent.missing = to - from;
@@ -463,7 +483,7 @@ MotorAccount account_motor_frames(const SourceStats& stats, const std::vector<St
                                   bool from_step_zero, const std::vector<DriveSpan>& spans) {
   MotorAccount account;
   const auto add = [&](uint64_t from, uint64_t to) {
-    const AbsentMotors a = absent_motors(spans, from, to);
+    const AbsentFrames a = absent_motors(spans, from, to);
     account.absent.while_free += a.while_free;
     account.absent.with_dead_driver += a.with_dead_driver;
     account.absent.missing += a.missing;

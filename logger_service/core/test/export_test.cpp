@@ -270,6 +270,77 @@ TEST(Check, TheLastFrameOfAKilledAgentIsNamedNotALoss) {
   }
 }
 
+// A logger ready before its lockstep server started records that the robot's
+// streams are due from step 0; the server's run_end bounds them at the end. So
+// check sees a lost step 0 and lost last frames, not only gaps between stored steps.
+TEST(Check, ALostFirstOrLastFrameIsALossWhenTheStreamWasDueFromStepZero) {
+  test::TempDir dir;
+  const auto path = dir.file("bounds.sqlite");
+  struct Case {
+    bool from_zero_event;
+    uint64_t first, last;
+    uint64_t missing;
+  };
+  for (const Case c : {Case{true, 1, 9, 1}, Case{true, 0, 7, 2}, Case{true, 0, 9, 0}, Case{false, 1, 7, 0}}) {
+    int64_t run = 0;
+    {
+      auto store = Store::open(path);
+      run = store.begin_run({});
+      const auto s = store.add_source(run, "sensors", "r", {"x[0]"});
+      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+      if (c.from_zero_event) store.add_event(run, "r", 0, 0, kFromStepZeroEvent, from_step_zero_text("sim0", true, true));
+      store.add_event(run, "r", 0, 0, kDriverEvent, "agent");
+      for (uint64_t step = c.first; step <= c.last; ++step) {
+        store.append(s, step, 0, {1.0});
+        store.append(m, step, 0, {1.0});
+      }
+      store.add_event(run, "other_sim", 20, 0.2, kRunEndEvent, "20 steps");  // another server's end: no bound
+      store.add_event(run, "sim0", 10, 0.1, kRunEndEvent, "10 steps");
+    }
+    const auto report = check(Reader::open(path), run);
+    ASSERT_EQ(report.sources.size(), 2u);
+    for (const auto& r : report.sources) {
+      EXPECT_EQ(r.missing, c.missing) << r.source.kind << " " << c.first << ".." << c.last;
+      EXPECT_EQ(r.outside, c.missing);
+      EXPECT_EQ(r.ok(), c.missing == 0);
+    }
+  }
+}
+
+// A hot swap: both agents answer steps 4..6, their frames interleaved in the
+// table. Nothing is missing; losing step 8 is.
+TEST(Check, AHotSwapsInterleavedAnswersAreNoLoss) {
+  test::TempDir dir;
+  const auto path = dir.file("swap.sqlite");
+  for (const bool lose_one : {false, true}) {
+    int64_t run = 0;
+    {
+      auto store = Store::open(path);
+      run = store.begin_run({});
+      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+      store.add_event(run, "r", 0, 0, kDriverEvent, "first");
+      store.add_event(run, "r", 4, 0.04, kDriverEvent, "second");
+      for (uint64_t step : {0, 1, 2, 3, 4, 5, 4, 6, 5, 7, 6, 8, 9})
+        if (!(lose_one && step == 8)) store.append(m, step, 0, {1.0});
+    }
+    const auto report = check(Reader::open(path), run);
+    ASSERT_EQ(report.sources.size(), 1u);
+    EXPECT_EQ(report.sources[0].missing, lose_one ? 1u : 0u);
+    EXPECT_EQ(report.sources[0].ok(), !lose_one);
+    EXPECT_GT(report.sources[0].restarts, 0u);
+    EXPECT_GT(report.sources[0].source.recorded.gaps, 0u) << "in arrival order 5 -> 7 looked like a gap";
+  }
+}
+
+TEST(Check, FromStepZeroTextRoundTrips) {
+  const auto f = parse_from_step_zero(from_step_zero_text("sim:0", true, false));
+  EXPECT_EQ(f.server, "sim:0");
+  EXPECT_TRUE(f.sensors);
+  EXPECT_FALSE(f.motors);
+  EXPECT_TRUE(parse_from_step_zero(from_step_zero_text("s", true, true)).motors);
+  EXPECT_TRUE(parse_from_step_zero("nonsense").server.empty());
+}
+
 TEST(Guilogger, RobotWithoutAgentGetsItsOwnFile) {
   test::TempDir dir;
   const auto path = dir.file("robots.sqlite");

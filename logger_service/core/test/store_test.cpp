@@ -5,7 +5,6 @@
 
 #include <atomic>
 #include <fstream>
-#include <optional>
 #include <set>
 #include <thread>
 
@@ -159,13 +158,14 @@ struct MotorStream {
 MotorStream motor_stream(uint64_t first, uint64_t last, const std::set<uint64_t>& lost = {}) {
   MotorStream m;
   SequenceTracker tracker(1);
-  std::optional<uint64_t> previous;
+  StepGapFinder held;
   for (uint64_t step = first; step <= last; ++step) {
     if (lost.count(step)) continue;
-    if (tracker.observe(step).verdict == SequenceTracker::Verdict::gap) m.gaps.push_back({*previous, step});
-    previous = step;
+    tracker.observe(step);
+    held.observe(step);
   }
-  m.stats = tracker.stats();
+  m.stats = held.bounded(tracker.stats());
+  m.gaps = held.gaps();
   return m;
 }
 std::set<uint64_t> steps(uint64_t from, uint64_t to) {  // [from, to)
@@ -178,18 +178,27 @@ MotorAccount account(const MotorStream& m, uint64_t server_steps, bool from_step
   return account_motor_frames(m.stats, m.gaps, server_steps, from_step_zero, spans);
 }
 
-TEST(Store, KeepsTheGapsItSaw) {
+// A hot swap at step 4: the old agent still answers 4..6 while the new one
+// answers from 4 on, the frames interleaved; step 8 is lost. In arrival order
+// the stream jumps (5 -> 7, a "gap" the new agent fills); sorted, only 8 is absent.
+TEST(Store, GivesTheStepsHeldSortedWhateverTheArrivalOrder) {
   test::TempDir dir;
-  auto store = Store::open(dir.file("gaps.sqlite"));
+  auto store = Store::open(dir.file("swap.sqlite"));
   const auto run = store.begin_run({});
   const auto m = store.add_source(run, "motors", "r", {"y[0]"});
-  for (uint64_t step : {0, 1, 4, 5, 9}) store.append(m, step, 0, {1.0});
-  const auto gaps = store.gaps(m);
-  ASSERT_EQ(gaps.size(), 2u);
-  EXPECT_EQ(gaps[0].after_step, 1u);
-  EXPECT_EQ(gaps[0].next_step, 4u);
-  EXPECT_EQ(gaps[1].after_step, 5u);
-  EXPECT_EQ(gaps[1].next_step, 9u);
+  for (uint64_t step : {0, 1, 2, 3, 4, 5, 4, 6, 5, 7, 6, 9, 10}) store.append(m, step, 0, {1.0});
+  EXPECT_GT(store.stats(m).restarts, 0u) << "the arrival order went backwards";
+  std::vector<uint64_t> held;
+  store.for_each_distinct_step(m, [&](uint64_t step) { held.push_back(step); });
+  EXPECT_EQ(held, (std::vector<uint64_t>{0, 1, 2, 3, 4, 5, 6, 7, 9, 10}));
+  StepGapFinder finder;
+  for (uint64_t step : held) finder.observe(step);
+  ASSERT_EQ(finder.gaps().size(), 1u);
+  EXPECT_EQ(finder.gaps()[0].after_step, 7u);
+  EXPECT_EQ(finder.gaps()[0].next_step, 9u);
+  const auto a = account_motor_frames(finder.bounded(store.stats(m)), finder.gaps(), 11, true, {{0, true}});
+  EXPECT_EQ(a.absent.missing, 1u) << "step 8";
+  EXPECT_EQ(a.expected, store.stats(m).received + 1);
 }
 
 TEST(MotorAccount, NoneAreMissingWhileTheRobotRanFree) {

@@ -44,13 +44,15 @@ struct SourceCheck {
   SourceInfo source;
   int64_t rows = 0;          // rows in the table
   uint64_t missing = 0;      // missing frames found by scanning the steps (not the two below)
+  uint64_t outside = 0;      // of `missing`: before the first or after the last stored step (a lost step 0)
   uint64_t while_free = 0;   // motors: steps skipped while the robot ran free (kDriverEvent): no loss
   uint64_t with_dead_driver = 0;  // motors: a killed driver's last steps (kDriverDiedEvent): not the recording's loss
   uint64_t restarts = 0;     // step went backwards
   std::vector<GapRow> gaps;  // gaps the logger recorded
+  // The stored steps decide: the logger's own gap counter follows the arrival order, in which a hot
+  // swap's two agents interleave (a "gap" the other agent fills), so it is shown, not required.
   bool ok() const {
-    return missing == 0 && source.recorded.gaps <= while_free + with_dead_driver && source.recorded.malformed == 0 &&
-           static_cast<uint64_t>(rows) == source.recorded.received;
+    return missing == 0 && source.recorded.malformed == 0 && static_cast<uint64_t>(rows) == source.recorded.received;
   }
 };
 struct CheckReport {

@@ -113,6 +113,8 @@ class Reader {
                          const std::function<void(const Frame&)>& visit) const;
   // Only the step column, in recording order (cheap scan for checks).
   void for_each_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const;
+  // Each stored step once, in increasing order (what a stream holds, whatever the arrival order).
+  void for_each_distinct_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const;
   // "ok" or SQLite's list of problems.
   std::string integrity_check() const;
 

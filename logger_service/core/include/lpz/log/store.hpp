@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,29 +74,65 @@ struct DriveSpan {
 // text the dead agent.
 inline constexpr const char* kDriverEvent = "driver";
 inline constexpr const char* kDriverDiedEvent = "driver_died";
+// A logger ready for a lockstep robot before its server started records this
+// event of the robot: its streams are due from step 0 on, and up to the step
+// of its server's `run_end` event. Text: "<server id>: sensors[ motors]".
+inline constexpr const char* kFromStepZeroEvent = "from_step_0";
+inline constexpr const char* kRunEndEvent = "run_end";  // a server's last event; its step: the steps it took
+std::string from_step_zero_text(const std::string& server, bool sensors, bool motors);
+struct FromStepZero {
+  std::string server;
+  bool sensors = false, motors = false;
+};
+FromStepZero parse_from_step_zero(const std::string& text);
 
-// Why a robot's motor frames are absent in steps [from, to) (none came):
-struct AbsentMotors {
+// Why frames of a per-step stream are absent (for a robot's motors, in steps
+// [from, to) in which none came, see absent_motors; any other stream's are all missing):
+struct AbsentFrames {
   uint64_t while_free = 0;        // not driven: no frames were due
   uint64_t with_dead_driver = 0;  // a driver's last steps before it died: its answers cannot come any more
   uint64_t missing = 0;           // driven: lost by the recording
 };
-// `spans` in the order announced; the state before the first span is taken
-// to be the first span's.
-AbsentMotors absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to);
+// A robot's motors in steps [from, to), none of which came. `spans` in the
+// order announced; the state before the first span is taken to be the first span's.
+AbsentFrames absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to);
 
 // One run of frames missing inside a stream: none between after_step and next_step.
 struct StepGap {
   uint64_t after_step = 0;
   uint64_t next_step = 0;
 };
+// The steps a stream holds, fed in increasing order without repeats (sorted
+// by step: a robot's motors may come from two agents at once during a hot
+// swap, so in arrival order a step can come after a later one and fill what
+// looked like a gap).
+class StepGapFinder {
+ public:
+  void observe(uint64_t step) {
+    if (count_ > 0 && step > last_ + 1) gaps_.push_back(StepGap{last_, step});
+    if (count_ == 0) first_ = step;
+    last_ = step;
+    ++count_;
+  }
+  const std::vector<StepGap>& gaps() const { return gaps_; }
+  // The stream's bounds in `stats` as the steps say (first and last stored step).
+  SourceStats bounded(SourceStats stats) const {
+    if (count_ > 0) stats.first_step = first_, stats.last_step = last_;
+    return stats;
+  }
+
+ private:
+  std::vector<StepGap> gaps_;
+  uint64_t first_ = 0, last_ = 0, count_ = 0;
+};
 // What a robot's motor stream should hold: expected_frames, counting only the
 // steps in which it was driven and in which its driver still lived, with the
 // absent steps (before the first frame, in `gaps`, after the last) sorted by
-// cause. A per-step stream (interval 1).
+// cause. A per-step stream (interval 1); `stats` bounded by the stored steps
+// and `gaps` between them (StepGapFinder).
 struct MotorAccount {
   uint64_t expected = 0;  // received + absent.missing
-  AbsentMotors absent;
+  AbsentFrames absent;
 };
 MotorAccount account_motor_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
                                   bool from_step_zero, const std::vector<DriveSpan>& spans);
@@ -156,8 +193,9 @@ class Store {
   void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json);
 
   SourceStats stats(int64_t source) const;
-  // The gaps of a source so far, in order (the rows of the gaps table).
-  std::vector<StepGap> gaps(int64_t source) const;
+  // The steps a source holds so far, in increasing order, each once (a scan
+  // of its table sorted by step: for the end of a run, not per frame).
+  void for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) const;
   // Every source added through this Store, in the order added.
   std::vector<SourceReport> report() const;
   // Frames waiting in the open transaction (lost on kill -9).
