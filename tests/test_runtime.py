@@ -79,8 +79,13 @@ class Runtime(ProcessTest):
         self.assertIn("taken over by second", first.output())
         self.assertEqual(sim.wait(120), 0, sim.output())
         self.assertEqual(second.wait(30), 0, second.output())
+        # Both agents answer a few steps around the take-over, interleaved: no frame is missing for it.
         self.assertEqual(logger.wait(30), 0, logger.output())
+        self.assertIn("none missing", logger.output())
         self.assertIn("0 motor timeouts", sim.output())
+        check = subprocess.run([LPZ_LOG, "check", "--db", cfg["logger"]["database"]], capture_output=True, text=True)
+        self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
+        self.assertRegex(check.stdout, r"OK\s+motors:sc0 ")
 
     def test_second_agent_is_refused_without_take_over(self):
         cfg, path = self.experiment(steps=1500, rtf=4)
