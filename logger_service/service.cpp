@@ -325,11 +325,19 @@ LoggerSummary LoggerService::summarize() {
       // and those a driver took with it when it died are named apart.
       const auto spans = drive_spans_.find(r.name);
       if (r.kind == "motors" && spans != drive_spans_.end()) {
-        // From the steps held, sorted: during a hot swap both agents answer a few steps, interleaved.
-        log::StepGapFinder held;
-        store_.for_each_distinct_step(r.id, [&](uint64_t step) { held.observe(step); });
-        const auto account =
-            log::account_motor_frames(held.bounded(r.stats), held.gaps(), server_steps, from_start, spans->second);
+        // The recorded gaps, unless the steps went back: during a hot swap both agents answer a few
+        // steps, interleaved, and a "gap" of one may be filled by the other. Then from the steps held, sorted.
+        log::SourceStats stats = r.stats;
+        std::vector<log::StepGap> gaps;
+        if (r.stats.restarts == 0) {
+          gaps = store_.gaps(r.id);
+        } else {
+          log::StepGapFinder held;
+          store_.for_each_distinct_step(r.id, [&](uint64_t step) { held.observe(step); });
+          stats = held.bounded(r.stats);
+          gaps = held.gaps();
+        }
+        const auto account = log::account_motor_frames(stats, gaps, server_steps, from_start, spans->second);
         expected = account.expected;
         died_with_driver = account.absent.with_dead_driver;
       } else {

@@ -29,6 +29,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using lpz::log::Store;
+using lpz::log::DriveSpan;
+using lpz::log::StepGapFinder;
+using lpz::log::account_motor_frames;
 
 struct Load {
   int robots = 50;
@@ -167,6 +170,40 @@ void BM_Append(benchmark::State& state) {
   remove_db(path);
 }
 BENCHMARK(BM_Append)->Arg(8)->Arg(64)->Arg(256)->Arg(1024)->Arg(4096);
+
+// What the logger's end-of-run account of a robot's motors costs. Arg 1 = 0:
+// the steps never went back, the recorded gaps are read (the usual case);
+// 1: they did (a hot swap interleaves two agents), the held steps are sorted.
+void BM_MotorAccountAtTheEnd(benchmark::State& state) {
+  const auto path = (std::filesystem::temp_directory_path() / "lpz_logstore_account.sqlite").string();
+  remove_db(path);
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run({});
+    const auto source = store.add_source(run, "motors", "r", names("y", 16));
+    const std::vector<double> values(16, 0.5);
+    const auto steps = static_cast<uint64_t>(state.range(0));
+    for (uint64_t step = 0; step < steps; ++step)
+      if (step % 1000 != 999) store.append(source, step, 0.01 * static_cast<double>(step), values);  // some gaps
+    store.flush();
+    const std::vector<DriveSpan> spans{{0, true}};
+    const bool sorted = state.range(1) != 0;
+    for (auto _ : state) {
+      if (sorted) {
+        StepGapFinder held;
+        store.for_each_distinct_step(source, [&](uint64_t step) { held.observe(step); });
+        benchmark::DoNotOptimize(account_motor_frames(held.bounded(store.stats(source)), held.gaps(), steps, true, spans));
+      } else {
+        benchmark::DoNotOptimize(account_motor_frames(store.stats(source), store.gaps(source), steps, true, spans));
+      }
+    }
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * state.range(0));
+  }
+  remove_db(path);
+}
+BENCHMARK(BM_MotorAccountAtTheEnd)
+    ->Args({100000, 0})->Args({1000000, 0})->Args({100000, 1})->Args({1000000, 1})
+    ->Unit(benchmark::kMillisecond);
 
 bool parse_load(int argc, char** argv, Load& load, bool& paced) {
   bool mode = false;

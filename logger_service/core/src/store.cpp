@@ -201,6 +201,17 @@ class Store::Impl {
     return find(source).sequence.stats();
   }
 
+  std::vector<StepGap> gaps(int64_t source) {
+    std::lock_guard lock(mutex_);
+    find(source);  // a clear error for an unknown source
+    auto q = db_.prepare("SELECT after_step, next_step FROM gaps WHERE source_id = ? ORDER BY rowid");
+    q.bind(1, source);
+    std::vector<StepGap> gaps;
+    while (q.step())
+      gaps.push_back(StepGap{static_cast<uint64_t>(q.column_int(0)), static_cast<uint64_t>(q.column_int(1))});
+    return gaps;
+  }
+
   void for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) {
     std::lock_guard lock(mutex_);
     // The open transaction's rows are visible to this connection too.
@@ -432,6 +443,7 @@ void Store::end_run(int64_t run, const std::string& ended_at, const std::string&
   impl_->end_run(run, ended_at, summary_json);
 }
 SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
+std::vector<StepGap> Store::gaps(int64_t source) const { return impl_->gaps(source); }
 void Store::for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) const {
   impl_->for_each_distinct_step(source, visit);
 }

@@ -201,6 +201,21 @@ TEST(Store, GivesTheStepsHeldSortedWhateverTheArrivalOrder) {
   EXPECT_EQ(a.expected, store.stats(m).received + 1);
 }
 
+TEST(Store, GivesTheGapsItRecorded) {
+  test::TempDir dir;
+  auto store = Store::open(dir.file("gaps.sqlite"));
+  const auto run = store.begin_run({});
+  const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+  for (uint64_t step : {0, 1, 4, 5, 9}) store.append(m, step, 0, {1.0});
+  const auto gaps = store.gaps(m);  // before a flush too: the open transaction's rows count
+  ASSERT_EQ(gaps.size(), 2u);
+  EXPECT_EQ(gaps[0].after_step, 1u);
+  EXPECT_EQ(gaps[0].next_step, 4u);
+  EXPECT_EQ(gaps[1].after_step, 5u);
+  EXPECT_EQ(gaps[1].next_step, 9u);
+  EXPECT_THROW(store.gaps(m + 100), std::invalid_argument);
+}
+
 TEST(MotorAccount, NoneAreMissingWhileTheRobotRanFree) {
   // Driven from step 0, its agent detached at step 506, 20000 steps in all.
   const std::vector<DriveSpan> spans{{0, false}, {0, true}, {506, false}};

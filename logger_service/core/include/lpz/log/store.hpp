@@ -193,6 +193,10 @@ class Store {
   void end_run(int64_t run, const std::string& ended_at, const std::string& summary_json);
 
   SourceStats stats(int64_t source) const;
+  // The gaps recorded for a source so far, in arrival order (the gaps table).
+  // While its steps never went back (stats().restarts == 0) these are exactly
+  // the steps absent between its first and last frame.
+  std::vector<StepGap> gaps(int64_t source) const;
   // The steps a source holds so far, in increasing order, each once (a scan
   // of its table sorted by step: for the end of a run, not per frame).
   void for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) const;
