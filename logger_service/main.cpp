@@ -84,8 +84,9 @@ int main(int argc, char** argv) {
       return 5;
     }
     if (summary.died_with_driver > 0)
-      spdlog::warn("{} motor frames died with the agent that sent them (killed before every reader had them): "
-                   "not a loss of the recording, see above", summary.died_with_driver);
+      spdlog::warn("{} frames died with the agents that drove (from an agent's last recorded frame until its "
+                   "death was noticed; an answer may have reached the server only): not a loss of the recording, "
+                   "see above", summary.died_with_driver);
     spdlog::info("run {} recorded: {} frames, none missing, in {}", run, summary.frames, db_path);
     return 0;
   } catch (const lpz::config::ConfigError& e) {

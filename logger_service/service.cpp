@@ -63,9 +63,9 @@ void LoggerService::discover() {
     driver_[d.robot_id] = d.agent_id;
     auto& spans = drive_spans_[d.robot_id];
     const bool driven = !d.agent_id.empty();
-    if (spans.empty() || spans.back().driven != driven) {
+    if (spans.empty() || spans.back().driver != d.agent_id) {  // a new driver, or none
       const bool died = !driven && d.state == DriveState::lost;
-      spans.push_back(log::DriveSpan{d.step, driven, died});
+      spans.push_back(log::DriveSpan{d.step, driven, died, d.agent_id});
       // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
       double period = 0.01;
       for (const auto& s : streams_)
@@ -303,6 +303,24 @@ LoggerSummary LoggerService::run(const std::atomic<bool>& stop) {
   return summarize();
 }
 
+// The frames of a driver's stream, by why they are absent: from the recorded gaps, unless the steps
+// went back (during a hot swap both agents answer a few steps, interleaved, and a "gap" of one may be
+// filled by the other); then from the steps held, sorted.
+log::DrivenAccount LoggerService::account_driven(const log::SourceReport& r, const std::vector<log::DriveSpan>& spans,
+                                                 uint64_t server_steps, bool from_start, uint32_t interval) const {
+  log::SourceStats stats = r.stats;
+  std::vector<log::StepGap> gaps;
+  if (r.stats.restarts == 0) {
+    gaps = store_.gaps(r.id);
+  } else {
+    log::StepGapFinder held(interval);
+    store_.for_each_distinct_step(r.id, [&](uint64_t step) { held.observe(step); });
+    stats = held.bounded(r.stats);
+    gaps = held.gaps();
+  }
+  return log::account_driven_frames(stats, gaps, server_steps, from_start, spans, interval);
+}
+
 LoggerSummary LoggerService::summarize() {
   LoggerSummary summary;
   std::ostringstream text;
@@ -310,6 +328,9 @@ LoggerSummary LoggerService::summarize() {
     if (r.run != run_) continue;
     uint64_t expected = r.stats.expected();
     uint64_t died_with_driver = 0;
+    const Stream* stream = nullptr;
+    for (const auto& s : streams_)
+      if (s->source == r.id) stream = s.get();
     // Per-step streams only (internals and poses may come every k-th step):
     // frames after the last one received are missing too, if the sim says it
     // went further; and those before the first, if we were there from step 0.
@@ -325,23 +346,21 @@ LoggerSummary LoggerService::summarize() {
       // and those a driver took with it when it died are named apart.
       const auto spans = drive_spans_.find(r.name);
       if (r.kind == "motors" && spans != drive_spans_.end()) {
-        // The recorded gaps, unless the steps went back: during a hot swap both agents answer a few
-        // steps, interleaved, and a "gap" of one may be filled by the other. Then from the steps held, sorted.
-        log::SourceStats stats = r.stats;
-        std::vector<log::StepGap> gaps;
-        if (r.stats.restarts == 0) {
-          gaps = store_.gaps(r.id);
-        } else {
-          log::StepGapFinder held;
-          store_.for_each_distinct_step(r.id, [&](uint64_t step) { held.observe(step); });
-          stats = held.bounded(r.stats);
-          gaps = held.gaps();
-        }
-        const auto account = log::account_motor_frames(stats, gaps, server_steps, from_start, spans->second);
+        const auto account = account_driven(r, spans->second, server_steps, from_start, 1);
         expected = account.expected;
         died_with_driver = account.absent.with_dead_driver;
       } else {
         expected = log::expected_frames(r.stats, server_steps, from_start);
+      }
+    } else if (r.kind == "internals" && stream) {
+      // An agent's internals come only while it drives; a restart under the same id (killed, started
+      // again) leaves a gap while the robot ran free, which is no loss.
+      const auto spans = drive_spans_.find(stream->robot);
+      if (spans != drive_spans_.end()) {
+        const auto account =
+            account_driven(r, log::spans_of_driver(spans->second, r.name), 0, false, stream->interval);
+        expected = account.expected;
+        died_with_driver = account.absent.with_dead_driver;
       }
     }
     const uint64_t missing = expected - r.stats.received;

@@ -28,9 +28,11 @@ struct LoggerConfig {
 struct LoggerSummary {
   uint64_t frames = 0;
   uint64_t missing = 0;  // frames known to be missing (gaps, and steps short of the sims' last step)
-  // Motor frames an agent took with it when it died (killed, its host lost):
-  // answers that may have reached the server but no logger. Not the
-  // recording's loss, so not `missing`; named in `text`.
+  // Frames (motors, internals) an agent took with it when it died (killed,
+  // its host lost): from its last recorded frame until its death was noticed;
+  // an answer may have reached the server but no logger (lockstep), or none
+  // was sent (free-running). Not the recording's loss, so not `missing`;
+  // named in `text`.
   uint64_t died_with_driver = 0;
   std::string text;      // one line per source
 };
@@ -52,6 +54,8 @@ class LoggerService {
   void publish_progress();
   bool sims_stopped() const;
   LoggerSummary summarize();
+  log::DrivenAccount account_driven(const log::SourceReport& r, const std::vector<log::DriveSpan>& spans,
+                                    uint64_t server_steps, bool from_start, uint32_t interval) const;
 
   dds::Participant& participant_;
   log::Store& store_;

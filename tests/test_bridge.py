@@ -316,7 +316,13 @@ class Bridge(ProcessTest):
         self.stop(bridge, "bridge")
         self.assertTrue(neutral(self.pulses()), "MOTOR_STOP when the bridge ends")
         self.stop(agent2, "agent")
-        self.stop(logger, "logger")
+        # The steps from the killed agent's last frame until its death was noticed are named, not lost:
+        # the logger exits 0, for its motors and for its internals (agent2 records under the same id).
+        logger.kill(signal.SIGTERM)
+        self.assertEqual(logger.proc.returncode, 0, logger.output()[-3000:])
+        self.assertIn("none missing", logger.output())
+        self.assertRegex(logger.output(), rf"motors {ROBOT}: .*died with the agent that drove it")
+        self.assertRegex(logger.output(), r"internals sox0: .*died with the agent that drove it")
         self.assertTrue(self.events("motor_stop"), "the stop is an event in the log")
         died = self.events("driver_died")
         self.assertEqual([(e[0], e[4]) for e in died], [(ROBOT, "sox0")], "the logger recorded the driver's death")

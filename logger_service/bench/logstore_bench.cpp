@@ -31,7 +31,7 @@ using Clock = std::chrono::steady_clock;
 using lpz::log::Store;
 using lpz::log::DriveSpan;
 using lpz::log::StepGapFinder;
-using lpz::log::account_motor_frames;
+using lpz::log::account_driven_frames;
 
 struct Load {
   int robots = 50;
@@ -186,15 +186,15 @@ void BM_MotorAccountAtTheEnd(benchmark::State& state) {
     for (uint64_t step = 0; step < steps; ++step)
       if (step % 1000 != 999) store.append(source, step, 0.01 * static_cast<double>(step), values);  // some gaps
     store.flush();
-    const std::vector<DriveSpan> spans{{0, true}};
+    const std::vector<DriveSpan> spans{{0, true, false, "a"}};
     const bool sorted = state.range(1) != 0;
     for (auto _ : state) {
       if (sorted) {
         StepGapFinder held;
         store.for_each_distinct_step(source, [&](uint64_t step) { held.observe(step); });
-        benchmark::DoNotOptimize(account_motor_frames(held.bounded(store.stats(source)), held.gaps(), steps, true, spans));
+        benchmark::DoNotOptimize(account_driven_frames(held.bounded(store.stats(source)), held.gaps(), steps, true, spans));
       } else {
-        benchmark::DoNotOptimize(account_motor_frames(store.stats(source), store.gaps(source), steps, true, spans));
+        benchmark::DoNotOptimize(account_driven_frames(store.stats(source), store.gaps(source), steps, true, spans));
       }
     }
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * state.range(0));

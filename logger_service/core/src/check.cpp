@@ -23,8 +23,8 @@ std::vector<DriveSpan> drive_spans(const std::vector<EventRow>& events, const st
   std::vector<DriveSpan> spans;
   for (const auto& e : events) {
     if (e.source != robot) continue;
-    if (e.kind == kDriverEvent) spans.push_back(DriveSpan{e.step, !e.text.empty(), false});
-    if (e.kind == kDriverDiedEvent) spans.push_back(DriveSpan{e.step, false, true});
+    if (e.kind == kDriverEvent) spans.push_back(DriveSpan{e.step, !e.text.empty(), false, e.text});
+    if (e.kind == kDriverDiedEvent) spans.push_back(DriveSpan{e.step, false, true, ""});
   }
   return spans;
 }
@@ -55,7 +55,7 @@ StreamBounds stream_bounds(const std::vector<EventRow>& events, const std::strin
 AbsentFrames absent_frames(const std::string& kind, const SourceStats& stats, const std::vector<StepGap>& gaps,
                            const std::vector<DriveSpan>& spans, const StreamBounds& b) {
   if (kind == "motors" && !spans.empty())
-    return account_motor_frames(stats, gaps, b.server_steps, b.motors_from_zero, spans).absent;
+    return account_driven_frames(stats, gaps, b.server_steps, b.motors_from_zero, spans).absent;
   const bool from_zero = kind == "motors" ? b.motors_from_zero : b.sensors_from_zero;
   AbsentFrames absent;
   uint64_t between = 0;
@@ -93,6 +93,16 @@ CheckReport check(const Reader& reader, int64_t run) {
       result.outside = absent.missing - std::min(absent.missing, between.missing);
       result.while_free = absent.while_free;
       result.with_dead_driver = absent.with_dead_driver;
+    } else if (source.kind == "internals" && !source.robot.empty() && !drive_spans(events, source.robot).empty()) {
+      // An agent's internals come only while it drives its robot (a restart under the same id leaves a gap).
+      StepGapFinder held(source.step_interval);
+      reader.for_each_distinct_step(source, [&](uint64_t step) { held.observe(step); });
+      const auto account =
+          account_driven_frames(held.bounded(recount.stats()), held.gaps(), 0, false,
+                                spans_of_driver(drive_spans(events, source.robot), source.name), source.step_interval);
+      result.missing = account.absent.missing;
+      result.while_free = account.absent.while_free;
+      result.with_dead_driver = account.absent.with_dead_driver;
     } else {
       result.missing = recount.stats().gaps;
     }

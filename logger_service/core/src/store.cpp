@@ -468,34 +468,56 @@ FromStepZero parse_from_step_zero(const std::string& text) {
   return f;
 }
 
-AbsentFrames absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to) {
+std::vector<DriveSpan> spans_of_driver(const std::vector<DriveSpan>& robot_spans, const std::string& agent) {
+  std::vector<DriveSpan> spans;
+  for (std::size_t i = 0; i < robot_spans.size(); ++i) {
+    const DriveSpan& s = robot_spans[i];
+    const bool ours = s.driven && s.driver == agent;
+    const bool we_died = s.driver_died && i > 0 && robot_spans[i - 1].driven && robot_spans[i - 1].driver == agent;
+    spans.push_back(DriveSpan{s.from, ours, we_died, ours ? agent : std::string()});
+  }
+  return spans;
+}
+
+namespace {
+// Multiples of `interval` in [from, to).
+uint64_t due_frames(uint64_t from, uint64_t to, uint32_t interval) {
+  if (to <= from) return 0;
+  const uint64_t k = interval == 0 ? 1 : interval;
+  return (to + k - 1) / k - (from + k - 1) / k;
+}
+}  // namespace
+
+AbsentFrames absent_driven_steps(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to,
+                                 uint32_t interval) {
   AbsentFrames absent;
   if (to <= from) return absent;
   if (spans.empty()) {
-    absent.missing = to - from;
+    absent.missing = due_frames(from, to, interval);
     return absent;
   }
   for (std::size_t i = 0; i < spans.size(); ++i) {
     const uint64_t span_from = i == 0 ? 0 : spans[i].from;  // before the first span: as the first
     const uint64_t span_to = i + 1 < spans.size() ? spans[i + 1].from : std::numeric_limits<uint64_t>::max();
     const uint64_t lo = std::max(span_from, from), hi = std::min(span_to, to);
-    if (hi <= lo) continue;
+    const uint64_t due = due_frames(lo, hi, interval);
+    if (due == 0) continue;
     if (!spans[i].driven) {
-      absent.while_free += hi - lo;
+      absent.while_free += due;
       continue;
     }
-    // Driven. If the absence runs on to this driver's death, its last steps died with it.
+    // Driven. If the absence runs on to this driver's death, its last frames died with it.
     const bool died_at_end = i + 1 < spans.size() && spans[i + 1].driver_died && span_to <= to;
-    (died_at_end ? absent.with_dead_driver : absent.missing) += hi - lo;
+    (died_at_end ? absent.with_dead_driver : absent.missing) += due;
   }
   return absent;
 }
 
-MotorAccount account_motor_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
-                                  bool from_step_zero, const std::vector<DriveSpan>& spans) {
-  MotorAccount account;
+DrivenAccount account_driven_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
+                                    bool from_step_zero, const std::vector<DriveSpan>& spans, uint32_t interval) {
+  DrivenAccount account;
   const auto add = [&](uint64_t from, uint64_t to) {
-    const AbsentFrames a = absent_motors(spans, from, to);
+    const AbsentFrames a = absent_driven_steps(spans, from, to, interval);
     account.absent.while_free += a.while_free;
     account.absent.with_dead_driver += a.with_dead_driver;
     account.absent.missing += a.missing;

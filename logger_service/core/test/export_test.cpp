@@ -332,6 +332,33 @@ TEST(Check, AHotSwapsInterleavedAnswersAreNoLoss) {
   }
 }
 
+// An agent killed and started again under the same id: its internals skip the
+// steps in which its robot ran free, which is no loss; one lost while it drove is.
+TEST(Check, InternalsOfAnAgentRestartedUnderItsIdSkipNothingWhileFree) {
+  test::TempDir dir;
+  const auto path = dir.file("restart.sqlite");
+  for (const bool lose_one : {false, true}) {
+    int64_t run = 0;
+    {
+      auto store = Store::open(path);
+      run = store.begin_run({});
+      SourceOptions options;
+      options.robot = "r";
+      const auto i = store.add_source(run, "internals", "sox0", {"C[0]"}, options);
+      store.add_event(run, "r", 0, 0, kDriverEvent, "sox0");
+      store.add_event(run, "r", 4, 0.04, kDriverDiedEvent, "sox0");
+      store.add_event(run, "r", 9, 0.09, kDriverEvent, "sox0");
+      for (uint64_t step : {0, 1, 2, 3, 9, 10, 11, 12})
+        if (!(lose_one && step == 11)) store.append(i, step, 0, {1.0});
+    }
+    const auto report = check(Reader::open(path), run);
+    ASSERT_EQ(report.sources.size(), 1u);
+    EXPECT_EQ(report.sources[0].while_free, 5u);
+    EXPECT_EQ(report.sources[0].missing, lose_one ? 1u : 0u);
+    EXPECT_EQ(report.sources[0].ok(), !lose_one);
+  }
+}
+
 TEST(Check, FromStepZeroTextRoundTrips) {
   const auto f = parse_from_step_zero(from_step_zero_text("sim:0", true, false));
   EXPECT_EQ(f.server, "sim:0");

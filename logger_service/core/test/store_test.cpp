@@ -173,9 +173,9 @@ std::set<uint64_t> steps(uint64_t from, uint64_t to) {  // [from, to)
   for (uint64_t k = from; k < to; ++k) s.insert(k);
   return s;
 }
-MotorAccount account(const MotorStream& m, uint64_t server_steps, bool from_step_zero,
+DrivenAccount account(const MotorStream& m, uint64_t server_steps, bool from_step_zero,
                      const std::vector<DriveSpan>& spans) {
-  return account_motor_frames(m.stats, m.gaps, server_steps, from_step_zero, spans);
+  return account_driven_frames(m.stats, m.gaps, server_steps, from_step_zero, spans);
 }
 
 // A hot swap at step 4: the old agent still answers 4..6 while the new one
@@ -196,7 +196,7 @@ TEST(Store, GivesTheStepsHeldSortedWhateverTheArrivalOrder) {
   ASSERT_EQ(finder.gaps().size(), 1u);
   EXPECT_EQ(finder.gaps()[0].after_step, 7u);
   EXPECT_EQ(finder.gaps()[0].next_step, 9u);
-  const auto a = account_motor_frames(finder.bounded(store.stats(m)), finder.gaps(), 11, true, {{0, true}});
+  const auto a = account_driven_frames(finder.bounded(store.stats(m)), finder.gaps(), 11, true, {{0, true, false, "a"}});
   EXPECT_EQ(a.absent.missing, 1u) << "step 8";
   EXPECT_EQ(a.expected, store.stats(m).received + 1);
 }
@@ -218,7 +218,7 @@ TEST(Store, GivesTheGapsItRecorded) {
 
 TEST(MotorAccount, NoneAreMissingWhileTheRobotRanFree) {
   // Driven from step 0, its agent detached at step 506, 20000 steps in all.
-  const std::vector<DriveSpan> spans{{0, false}, {0, true}, {506, false}};
+  const std::vector<DriveSpan> spans{{0, false, false, ""}, {0, true, false, "a"}, {506, false, false, ""}};
   EXPECT_EQ(account(motor_stream(0, 505), 20000, true, spans).expected, 506u);
   EXPECT_EQ(account(motor_stream(0, 505), 20000, true, spans).absent.while_free, 20000u - 506u);
   EXPECT_EQ(account(motor_stream(0, 504), 20000, true, spans).expected, 506u) << "step 505 lost";
@@ -226,7 +226,7 @@ TEST(MotorAccount, NoneAreMissingWhileTheRobotRanFree) {
 
 TEST(MotorAccount, AGapWhileFreeIsNotMissingButOneWhileDrivenIs) {
   // Free from 506, an heir drives from 600: motors 0..505 and 600..999.
-  const std::vector<DriveSpan> spans{{0, true}, {506, false}, {600, true}};
+  const std::vector<DriveSpan> spans{{0, true, false, "a"}, {506, false, false, ""}, {600, true, false, "a"}};
   const auto free_gap = steps(506, 600);
   EXPECT_EQ(account(motor_stream(0, 999, free_gap), 1000, true, spans).expected, 906u);
   auto one_more = free_gap;
@@ -238,7 +238,7 @@ TEST(MotorAccount, AGapWhileFreeIsNotMissingButOneWhileDrivenIs) {
 }
 
 TEST(MotorAccount, AnAnswerInFlightAtTheDetachIsNoLoss) {
-  const std::vector<DriveSpan> spans{{0, true}, {100, false}};
+  const std::vector<DriveSpan> spans{{0, true, false, "a"}, {100, false, false, ""}};
   EXPECT_EQ(account(motor_stream(0, 100), 200, true, spans).expected, 101u);
 }
 
@@ -251,7 +251,7 @@ TEST(MotorAccount, WithoutSpansAsEveryStream) {
 // and stepped on, the agent was SIGKILLed before the logger had its copy, and
 // the server declared it lost at step 203; an heir drives from 561.
 TEST(MotorAccount, TheLastAnswersOfAKilledAgentDiedWithIt) {
-  const std::vector<DriveSpan> spans{{0, true}, {203, false, true}, {561, true}};
+  const std::vector<DriveSpan> spans{{0, true, false, "a"}, {203, false, true, ""}, {561, true, false, "a"}};
   const auto a = account(motor_stream(0, 3999, steps(202, 561)), 4000, true, spans);
   EXPECT_EQ(a.absent.with_dead_driver, 1u);
   EXPECT_EQ(a.absent.while_free, 561u - 203u);
@@ -260,7 +260,7 @@ TEST(MotorAccount, TheLastAnswersOfAKilledAgentDiedWithIt) {
 }
 
 TEST(MotorAccount, OnlyTheTailBeforeTheDeathDiedWithTheDriver) {
-  const std::vector<DriveSpan> spans{{0, true}, {203, false, true}, {561, true}};
+  const std::vector<DriveSpan> spans{{0, true, false, "a"}, {203, false, true, ""}, {561, true, false, "a"}};
   // A gap that ends before the death (frames came after it) is the recording's loss.
   auto lost = steps(203, 561);
   lost.insert(100);
@@ -268,7 +268,7 @@ TEST(MotorAccount, OnlyTheTailBeforeTheDeathDiedWithTheDriver) {
   EXPECT_EQ(a.absent.missing, 1u);
   EXPECT_EQ(a.absent.with_dead_driver, 0u);
   // The same tail at a clean detach (free, not lost) is missing: a living agent's frames arrive.
-  const std::vector<DriveSpan> detached{{0, true}, {203, false}, {561, true}};
+  const std::vector<DriveSpan> detached{{0, true, false, "a"}, {203, false, false, ""}, {561, true, false, "a"}};
   const auto b = account(motor_stream(0, 3999, steps(202, 561)), 4000, true, detached);
   EXPECT_EQ(b.absent.missing, 1u);
   EXPECT_EQ(b.absent.with_dead_driver, 0u);
@@ -278,9 +278,59 @@ TEST(MotorAccount, OnlyTheTailBeforeTheDeathDiedWithTheDriver) {
   EXPECT_EQ(c.absent.missing, 1u);
 }
 
+// A robot driven by a from 0, taken over by b at 300, b killed and declared
+// lost at 500, a again (restarted under its id) from 600.
+const std::vector<DriveSpan> kSwapAndRestart{
+    {0, true, false, "a"}, {300, true, false, "b"}, {500, false, true, ""}, {600, true, false, "a"}};
+
+TEST(DriverSpans, AnAgentsSpansAreThoseItDrove) {
+  const auto a = spans_of_driver(kSwapAndRestart, "a");
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_TRUE(a[0].driven);
+  EXPECT_FALSE(a[1].driven) << "b drove";
+  EXPECT_FALSE(a[2].driven);
+  EXPECT_FALSE(a[2].driver_died) << "b died, not a";
+  EXPECT_TRUE(a[3].driven);
+  const auto b = spans_of_driver(kSwapAndRestart, "b");
+  EXPECT_FALSE(b[0].driven);
+  EXPECT_TRUE(b[1].driven);
+  EXPECT_TRUE(b[2].driver_died);
+  EXPECT_FALSE(b[3].driven);
+}
+
+// Internals every 10th step: a's from 0..290 and 600..990, b's 300..490.
+TEST(DrivenAccount, InternalsAreDueOnlyWhileTheirAgentDrove) {
+  const auto stream = [](std::vector<std::pair<uint64_t, uint64_t>> ranges, std::set<uint64_t> lost) {
+    MotorStream m;
+    SequenceTracker tracker(10);
+    StepGapFinder held(10);
+    for (const auto& [from, to] : ranges)
+      for (uint64_t step = from; step < to; step += 10)
+        if (!lost.count(step)) tracker.observe(step), held.observe(step);
+    m.stats = held.bounded(tracker.stats());
+    m.gaps = held.gaps();
+    return m;
+  };
+  const auto a = stream({{0, 300}, {600, 1000}}, {});
+  const auto account_a =
+      account_driven_frames(a.stats, a.gaps, 0, false, spans_of_driver(kSwapAndRestart, "a"), 10);
+  EXPECT_EQ(account_a.absent.missing, 0u) << "a restarted under its id: the gap 300..600 is no loss";
+  EXPECT_EQ(account_a.absent.while_free, 30u) << "steps 300, 310, ..., 590";
+  const auto lossy = stream({{0, 300}, {600, 1000}}, {700});
+  EXPECT_EQ(account_driven_frames(lossy.stats, lossy.gaps, 0, false, spans_of_driver(kSwapAndRestart, "a"), 10)
+                .absent.missing,
+            1u);
+  // b's last frame (490) never came before it was declared lost at 500: it died with b.
+  const auto b = stream({{300, 490}}, {});
+  const auto account_b =
+      account_driven_frames(b.stats, b.gaps, 1000, false, spans_of_driver(kSwapAndRestart, "b"), 10);
+  EXPECT_EQ(account_b.absent.with_dead_driver, 1u);
+  EXPECT_EQ(account_b.absent.missing, 0u);
+}
+
 TEST(MotorAccount, AnAgentKilledBeforeAnyFrameReachedTheLogger) {
   // Free until 50, driven 50..79, killed: every answer of that driver died with it.
-  const std::vector<DriveSpan> spans{{0, false}, {50, true}, {80, false, true}};
+  const std::vector<DriveSpan> spans{{0, false, false, ""}, {50, true, false, "a"}, {80, false, true, ""}};
   const auto a = account(MotorStream{}, 100, true, spans);
   EXPECT_EQ(a.absent.with_dead_driver, 30u);
   EXPECT_EQ(a.absent.while_free, 70u);

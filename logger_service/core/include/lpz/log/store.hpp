@@ -57,8 +57,9 @@ struct SourceStats {
 // before its lockstep server started).
 uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero);
 
-// A robot's motors come only while an agent drives it: from `from` on, the
-// robot is driven or not (DriveStatus), until the next span.
+// A robot's motors come only while an agent drives it, and an agent's
+// internals only while it drives: from `from` on, the robot is driven by
+// `driver` or free (DriveStatus), until the next span.
 struct DriveSpan {
   uint64_t from = 0;
   bool driven = false;
@@ -66,7 +67,11 @@ struct DriveSpan {
   // dead agent's last answers may have reached the server and no logger, and
   // nobody can send them again.
   bool driver_died = false;
+  std::string driver;  // the agent driving (empty when free)
 };
+// The spans of one agent: driven while it drove, free otherwise (its death
+// kept, the other agents' spans free).
+std::vector<DriveSpan> spans_of_driver(const std::vector<DriveSpan>& robot_spans, const std::string& agent);
 // The logger records each change of a robot's driver as an event of the robot
 // (source: the robot id) of this kind, its text the agent ("" when free), so
 // that a check of the database afterwards knows the spans too. A driver's
@@ -86,16 +91,18 @@ struct FromStepZero {
 };
 FromStepZero parse_from_step_zero(const std::string& text);
 
-// Why frames of a per-step stream are absent (for a robot's motors, in steps
-// [from, to) in which none came, see absent_motors; any other stream's are all missing):
+// Why frames of a stream are absent (for the streams of a driver, by the
+// spans: absent_driven_steps; any other stream's are all missing):
 struct AbsentFrames {
   uint64_t while_free = 0;        // not driven: no frames were due
   uint64_t with_dead_driver = 0;  // a driver's last steps before it died: its answers cannot come any more
   uint64_t missing = 0;           // driven: lost by the recording
 };
-// A robot's motors in steps [from, to), none of which came. `spans` in the
-// order announced; the state before the first span is taken to be the first span's.
-AbsentFrames absent_motors(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to);
+// The frames due at every `interval`-th step (multiples of it) in steps
+// [from, to), none of which came, by cause. `spans` in the order announced;
+// the state before the first span is taken to be the first span's.
+AbsentFrames absent_driven_steps(const std::vector<DriveSpan>& spans, uint64_t from, uint64_t to,
+                                 uint32_t interval = 1);
 
 // One run of frames missing inside a stream: none between after_step and next_step.
 struct StepGap {
@@ -105,11 +112,12 @@ struct StepGap {
 // The steps a stream holds, fed in increasing order without repeats (sorted
 // by step: a robot's motors may come from two agents at once during a hot
 // swap, so in arrival order a step can come after a later one and fill what
-// looked like a gap).
+// looked like a gap). A frame is due every `interval` steps.
 class StepGapFinder {
  public:
+  explicit StepGapFinder(uint32_t interval = 1) : interval_(interval == 0 ? 1 : interval) {}
   void observe(uint64_t step) {
-    if (count_ > 0 && step > last_ + 1) gaps_.push_back(StepGap{last_, step});
+    if (count_ > 0 && step > last_ + interval_) gaps_.push_back(StepGap{last_, step});
     if (count_ == 0) first_ = step;
     last_ = step;
     ++count_;
@@ -122,20 +130,21 @@ class StepGapFinder {
   }
 
  private:
+  uint32_t interval_;
   std::vector<StepGap> gaps_;
   uint64_t first_ = 0, last_ = 0, count_ = 0;
 };
-// What a robot's motor stream should hold: expected_frames, counting only the
-// steps in which it was driven and in which its driver still lived, with the
-// absent steps (before the first frame, in `gaps`, after the last) sorted by
-// cause. A per-step stream (interval 1); `stats` bounded by the stored steps
-// and `gaps` between them (StepGapFinder).
-struct MotorAccount {
+// What a driver's stream (a robot's motors, an agent's internals) should
+// hold: expected_frames, counting only the steps in which it was driven and in
+// which its driver still lived, with the absent frames (before the first, in
+// `gaps`, after the last) sorted by cause. `stats` bounded by the stored steps
+// and `gaps` between them (StepGapFinder); a frame every `interval` steps.
+struct DrivenAccount {
   uint64_t expected = 0;  // received + absent.missing
   AbsentFrames absent;
 };
-MotorAccount account_motor_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
-                                  bool from_step_zero, const std::vector<DriveSpan>& spans);
+DrivenAccount account_driven_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
+                                    bool from_step_zero, const std::vector<DriveSpan>& spans, uint32_t interval = 1);
 
 // One source's counters with its identity, for the logger's reports.
 struct SourceReport {
