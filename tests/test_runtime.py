@@ -135,17 +135,22 @@ class Runtime(ProcessTest):
         last_of_victim = max(k for k in m_steps if k < lost)
         died = lost - 1 - last_of_victim
         print(f"motor frames that died with the agent: {died}", file=sys.stderr)
+        motors_line = re.search(r"^motors sc0: .*$", logger.output(), re.M).group(0)
+        self.assertIn(f"motors sc0: {len(m_steps)} of {len(m_steps)} frames", motors_line)
         if died:
-            self.assertIn(f"motors sc0: {len(m_steps)} of {len(m_steps)} frames", logger.output())
-            self.assertIn(f", {died} died with the agent that drove it", logger.output())
+            self.assertIn(f", {died} died with the agent that drove it", motors_line)
         else:
-            self.assertNotIn("died with the agent", logger.output())
+            self.assertNotIn("died with the agent", motors_line)
+        # (The victim's internals may lose their last frame the same way: it sends them after its motors.)
         # ... and the check of the database afterwards agrees: the motors skipped steps while the robot ran free.
         check = subprocess.run([LPZ_LOG, "check", "--db", db], capture_output=True, text=True)
         self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
-        self.assertRegex(check.stdout, r"OK\s+motors:sc0 .*skipped while the robot ran free [1-9]")
+        check_line = re.search(r"^\S+\s+motors:sc0 .*$", check.stdout, re.M).group(0)
+        self.assertRegex(check_line, r"^OK\s+motors:sc0 .*skipped while the robot ran free [1-9]")
         if died:
-            self.assertIn(f"died with the agent that drove it {died}", check.stdout)
+            self.assertIn(f"died with the agent that drove it {died}", check_line)
+        else:
+            self.assertNotIn("died with the agent", check_line)
         _, _, x = frames(db, "sensors", "sc0")
         for k in range(lost + 1, healed):
             self.assertEqual(x[k], [0.0, 0.0], f"step {k}: a robot without agent has zero motors")
