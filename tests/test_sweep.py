@@ -237,13 +237,18 @@ class Isolation(SweepTest):
         self.assertTrue(all(140 <= d <= 232 for d in domains), domains)
 
 
-def events_of(out, run_id):
-    """(source, step, kind, text) of a run's recorded events, in order."""
+def query_run(out, run_id, sql):
+    """The rows of `sql` on a run's run.sqlite."""
     con = sqlite3.connect(os.path.join(out, run_id, "run.sqlite"))
     try:
-        return con.execute("select source, step, kind, text from events order by id").fetchall()
+        return con.execute(sql).fetchall()
     finally:
         con.close()
+
+
+def events_of(out, run_id):
+    """(source, step, kind, text) of a run's recorded events, in order."""
+    return query_run(out, run_id, "select source, step, kind, text from events order by id")
 
 
 def own_events(events):
@@ -265,12 +270,8 @@ def recording_of(out, run_id):
 
 
 def counters(out, run_id):
-    con = sqlite3.connect(os.path.join(out, run_id, "run.sqlite"))
-    try:
-        # (duplicates are fine: the sim_server resends a frame an agent was slow to answer)
-        return con.execute("select gaps, restarts, malformed from sources order by kind").fetchall()
-    finally:
-        con.close()
+    # (duplicates are fine: the sim_server resends a frame an agent was slow to answer)
+    return query_run(out, run_id, "select gaps, restarts, malformed from sources order by kind")
 
 
 def domain_of(out, run_id):

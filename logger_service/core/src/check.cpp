@@ -75,9 +75,13 @@ CheckReport check(const Reader& reader, int64_t run) {
   for (auto& source : reader.sources(run)) {
     SourceCheck result;
     SequenceTracker recount(source.step_interval);
-    // A robot's motors come only while it is driven: a jump over steps in which it ran free is no
-    // loss, nor one over the last steps of a driver that died (the logger's own account).
-    const auto spans = source.kind == "motors" ? drive_spans(events, source.name) : std::vector<DriveSpan>{};
+    // A robot's motors come only while it is driven, an agent's internals only while it drives: a jump
+    // over steps in which the robot ran free is no loss, nor one over the last steps of a driver that
+    // died (the logger's own account).
+    std::vector<DriveSpan> spans;
+    if (source.kind == "motors") spans = drive_spans(events, source.name);
+    if (source.kind == "internals" && !source.robot.empty())
+      spans = spans_of_driver(drive_spans(events, source.robot), source.name);
     reader.for_each_step(source, [&](uint64_t step) { recount.observe(step); });
     result.rows = reader.row_count(source);
     const bool per_step = (source.kind == "sensors" || source.kind == "motors") && source.step_interval <= 1;
@@ -93,13 +97,12 @@ CheckReport check(const Reader& reader, int64_t run) {
       result.outside = absent.missing - std::min(absent.missing, between.missing);
       result.while_free = absent.while_free;
       result.with_dead_driver = absent.with_dead_driver;
-    } else if (source.kind == "internals" && !source.robot.empty() && !drive_spans(events, source.robot).empty()) {
-      // An agent's internals come only while it drives its robot (a restart under the same id leaves a gap).
+    } else if (source.kind == "internals" && !spans.empty()) {
+      // A restart under the same id leaves a gap while the robot ran free.
       StepGapFinder held(source.step_interval);
       reader.for_each_distinct_step(source, [&](uint64_t step) { held.observe(step); });
-      const auto account =
-          account_driven_frames(held.bounded(recount.stats()), held.gaps(), 0, false,
-                                spans_of_driver(drive_spans(events, source.robot), source.name), source.step_interval);
+      const auto account = account_driven_frames(held.bounded(recount.stats()), held.gaps(), 0, false, spans,
+                                                 source.step_interval);
       result.missing = account.absent.missing;
       result.while_free = account.absent.while_free;
       result.with_dead_driver = account.absent.with_dead_driver;

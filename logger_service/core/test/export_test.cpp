@@ -240,6 +240,30 @@ TEST(Check, MotorsSkippedWhileTheRobotRanFreeAreNoLoss) {
   }
 }
 
+// One stream checked: robot "r"'s events (the logger's driver events), then the
+// frames of `kind` from `name` (internals: of an agent on "r") in this order,
+// without the step `lose` (none if negative).
+struct RobotEvent {
+  uint64_t step;
+  const char* kind;
+  std::string text;
+};
+CheckReport check_stream(const std::string& path, const std::string& kind, const std::string& name,
+                         const std::vector<RobotEvent>& events, const std::vector<uint64_t>& steps, int64_t lose) {
+  int64_t run = 0;
+  {
+    auto store = Store::open(path);
+    run = store.begin_run({});
+    SourceOptions options;
+    if (kind == "internals") options.robot = "r";
+    const auto source = store.add_source(run, kind, name, {"v[0]"}, options);
+    for (const auto& e : events) store.add_event(run, "r", e.step, 0.01 * static_cast<double>(e.step), e.kind, e.text);
+    for (uint64_t step : steps)
+      if (static_cast<int64_t>(step) != lose) store.append(source, step, 0, {1.0});
+  }
+  return check(Reader::open(path), run);
+}
+
 // The victim answered step 2, the server took it, the logger never had it: the
 // agent was killed and declared lost at step 3 (kDriverDiedEvent). That frame
 // died with the agent; a clean detach at the same step would make it a loss.
@@ -247,20 +271,9 @@ TEST(Check, TheLastFrameOfAKilledAgentIsNamedNotALoss) {
   test::TempDir dir;
   const auto path = dir.file("died.sqlite");
   for (const bool died : {true, false}) {
-    int64_t run = 0;
-    {
-      auto store = Store::open(path);
-      run = store.begin_run({});
-      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
-      store.add_event(run, "r", 0, 0, kDriverEvent, "victim");
-      if (died)
-        store.add_event(run, "r", 3, 0.03, kDriverDiedEvent, "victim");
-      else
-        store.add_event(run, "r", 3, 0.03, kDriverEvent, "");
-      store.add_event(run, "r", 7, 0.07, kDriverEvent, "heir");
-      for (uint64_t step : {0, 1, 7, 8, 9}) store.append(m, step, 0, {1.0});
-    }
-    const auto report = check(Reader::open(path), run);
+    const RobotEvent freed = died ? RobotEvent{3, kDriverDiedEvent, "victim"} : RobotEvent{3, kDriverEvent, ""};
+    const auto report = check_stream(path, "motors", "r", {{0, kDriverEvent, "victim"}, freed, {7, kDriverEvent, "heir"}},
+                                     {0, 1, 7, 8, 9}, -1);
     ASSERT_EQ(report.sources.size(), 1u);
     const auto& r = report.sources[0];
     EXPECT_EQ(r.while_free, 4u);
@@ -313,17 +326,8 @@ TEST(Check, AHotSwapsInterleavedAnswersAreNoLoss) {
   test::TempDir dir;
   const auto path = dir.file("swap.sqlite");
   for (const bool lose_one : {false, true}) {
-    int64_t run = 0;
-    {
-      auto store = Store::open(path);
-      run = store.begin_run({});
-      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
-      store.add_event(run, "r", 0, 0, kDriverEvent, "first");
-      store.add_event(run, "r", 4, 0.04, kDriverEvent, "second");
-      for (uint64_t step : {0, 1, 2, 3, 4, 5, 4, 6, 5, 7, 6, 8, 9})
-        if (!(lose_one && step == 8)) store.append(m, step, 0, {1.0});
-    }
-    const auto report = check(Reader::open(path), run);
+    const auto report = check_stream(path, "motors", "r", {{0, kDriverEvent, "first"}, {4, kDriverEvent, "second"}},
+                                     {0, 1, 2, 3, 4, 5, 4, 6, 5, 7, 6, 8, 9}, lose_one ? 8 : -1);
     ASSERT_EQ(report.sources.size(), 1u);
     EXPECT_EQ(report.sources[0].missing, lose_one ? 1u : 0u);
     EXPECT_EQ(report.sources[0].ok(), !lose_one);
@@ -338,20 +342,9 @@ TEST(Check, InternalsOfAnAgentRestartedUnderItsIdSkipNothingWhileFree) {
   test::TempDir dir;
   const auto path = dir.file("restart.sqlite");
   for (const bool lose_one : {false, true}) {
-    int64_t run = 0;
-    {
-      auto store = Store::open(path);
-      run = store.begin_run({});
-      SourceOptions options;
-      options.robot = "r";
-      const auto i = store.add_source(run, "internals", "sox0", {"C[0]"}, options);
-      store.add_event(run, "r", 0, 0, kDriverEvent, "sox0");
-      store.add_event(run, "r", 4, 0.04, kDriverDiedEvent, "sox0");
-      store.add_event(run, "r", 9, 0.09, kDriverEvent, "sox0");
-      for (uint64_t step : {0, 1, 2, 3, 9, 10, 11, 12})
-        if (!(lose_one && step == 11)) store.append(i, step, 0, {1.0});
-    }
-    const auto report = check(Reader::open(path), run);
+    const auto report = check_stream(path, "internals", "sox0",
+                                     {{0, kDriverEvent, "sox0"}, {4, kDriverDiedEvent, "sox0"}, {9, kDriverEvent, "sox0"}},
+                                     {0, 1, 2, 3, 9, 10, 11, 12}, lose_one ? 11 : -1);
     ASSERT_EQ(report.sources.size(), 1u);
     EXPECT_EQ(report.sources[0].while_free, 5u);
     EXPECT_EQ(report.sources[0].missing, lose_one ? 1u : 0u);
