@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "lpz/config.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -144,6 +145,21 @@ template <> std::vector<std::string> Node::as<std::vector<std::string>>() const 
   std::vector<std::string> out;
   for (const auto& item : items()) out.push_back(item.as<std::string>());
   return out;
+}
+
+std::string resolve_file(const Node& node) {
+  namespace fs = std::filesystem;
+  const std::string name = node.as<std::string>();
+  const fs::path p(name);
+  if (p.is_absolute()) {
+    if (!fs::exists(p)) node.fail("file not found: " + name);
+    return name;
+  }
+  const fs::path beside = fs::path(node.file()).parent_path() / p;
+  if (fs::exists(beside)) return beside.string();
+  if (fs::exists(p)) return name;
+  node.fail("file not found: tried " + beside.string() + " (beside the config file) and " +
+            (fs::current_path() / p).string());
 }
 
 }  // namespace lpz::config

@@ -74,4 +74,8 @@ template <> bool Node::as<bool>() const;
 template <> std::vector<double> Node::as<std::vector<double>>() const;
 template <> std::vector<std::string> Node::as<std::vector<std::string>>() const;
 
+// The file a string node names: as given if absolute, else beside the config file, else
+// relative to the working directory; a missing file fails naming the node and both paths tried.
+std::string resolve_file(const Node& node);
+
 }  // namespace lpz::config

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "lpz/ctrl/agent_core.hpp"
 
+#include "lpz/ctrl/qprimitives.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -349,37 +351,46 @@ std::unique_ptr<CrossMotorTeaching> make_cross_motor(const lpz::config::Node& no
 
 }  // namespace
 
+void apply_controller_params(Controller& controller, const lpz::config::Node& params) {
+  for (const std::string& key : params.keys()) {
+    const lpz::config::Node value = params[key];
+    if (!controller.has_parameter(key))
+      value.fail(std::string("unknown parameter of controller '") + controller.kind() +
+                 "'; known: " + parameter_list(controller));
+    try {
+      controller.set(key, value.as<double>());
+    } catch (const std::out_of_range&) {
+      const ParamDecl* d = nullptr;
+      for (const ParamDecl& p : controller.parameters())
+        if (p.name == key) d = &p;
+      std::ostringstream s;
+      s << std::setprecision(17) << "value " << value.as<double>() << " is out of range; allowed [" << d->min_value
+        << ", " << d->max_value << "]";
+      value.fail(s.str());
+    } catch (const std::invalid_argument& e) {
+      value.fail(e.what());
+    }
+  }
+}
+
 std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::uint64_t seed) {
   const lpz::config::Node ctrl = entry["controller"];
-  ctrl.expect_only({"kind", "params", "state", "cross_motor"});
+  ctrl.expect_only({"kind", "params", "state", "cross_motor", "primitives", "q_state", "q_reward"});
   const lpz::config::Node kind_node = ctrl["kind"];
   const std::string kind = kind_node.as<std::string>();
   std::unique_ptr<Controller> controller;
-  try {
-    controller = make_controller(kind);
-  } catch (const std::invalid_argument& e) {
-    kind_node.fail(e.what());
-  }
-  if (auto params = ctrl.find("params")) {
-    for (const std::string& key : params->keys()) {
-      const lpz::config::Node value = (*params)[key];
-      if (!controller->has_parameter(key))
-        value.fail("unknown parameter of controller '" + kind + "'; known: " + parameter_list(*controller));
-      try {
-        controller->set(key, value.as<double>());
-      } catch (const std::out_of_range&) {
-        const ParamDecl* d = nullptr;
-        for (const ParamDecl& p : controller->parameters())
-          if (p.name == key) d = &p;
-        std::ostringstream s;
-        s << std::setprecision(17) << "value " << value.as<double>() << " is out of range; allowed [" << d->min_value
-          << ", " << d->max_value << "]";
-        value.fail(s.str());
-      } catch (const std::invalid_argument& e) {
-        value.fail(e.what());
-      }
+  if (kind == "qprimitives") {
+    controller = read_qprimitives(ctrl);
+  } else {
+    for (const char* key : {"primitives", "q_state", "q_reward"})
+      if (auto k = ctrl.find(key)) k->fail("only for controller kind 'qprimitives'");
+    try {
+      controller = make_controller(kind);
+    } catch (const std::invalid_argument& e) {
+      kind_node.fail(e.what());
     }
   }
+  if (auto params = ctrl.find("params")) apply_controller_params(*controller, *params);
   std::unique_ptr<CrossMotorTeaching> cross_motor;
   if (auto k = ctrl.find("cross_motor")) {
     if (!controller->supports_teaching())
@@ -388,6 +399,10 @@ std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::
   }
   auto agent = std::make_unique<AgentCore>(std::move(controller), read_wiring(entry.find("wiring")), seed);
   agent->set_cross_motor(std::move(cross_motor));
+  if (kind == "qprimitives" && !static_cast<const QPrimitives&>(agent->controller()).has_sensor_reward() &&
+      !entry.find("reward"))
+    ctrl.fail("qprimitives learns from a reward: give q_reward: {speed: [...], proximity: [...]} (from the sensors) "
+              "or the agent's reward: (from the pose)");
   if (auto k = entry.find("reward")) {
     if (!agent->controller().supports_reward())
       k->fail("reward-modulated learning needs sox or invertmotornstep; '" + kind + "' does not support it");

@@ -57,7 +57,7 @@ class TokenReader {
 };
 
 const char* kind_word(int k) {
-  static const char* words[] = {"matrix", "vector", "scalar", "counter", "generator"};
+  static const char* words[] = {"matrix", "vector", "scalar", "counter", "generator", "child"};
   return words[k];
 }
 }  // namespace
@@ -67,6 +67,12 @@ struct Controller::Snapshot {
   std::vector<double> scalars;
   std::vector<std::int64_t> counters;
   std::vector<std::uint64_t> generators;
+};
+
+struct Controller::Parsed {
+  std::vector<std::pair<std::string, double>> params;
+  Snapshot state;
+  std::vector<std::unique_ptr<Parsed>> children;  // in registration order
 };
 
 Controller::Controller() = default;
@@ -93,6 +99,9 @@ void Controller::state_counter(const std::string& name, std::int64_t* value) {
 void Controller::state_generator(const std::string& name, Drand48* rng) {
   entries_.push_back({Entry::Kind::generator, name, rng, false});
 }
+void Controller::state_child(const std::string& name, Controller* child) {
+  entries_.push_back({Entry::Kind::child, name, child, false});
+}
 
 void Controller::check_dimensions(int n_sensors, int n_motors) const {
   if (n_sensors < 1 || n_motors < 1)
@@ -106,6 +115,11 @@ void Controller::init(int n_sensors, int n_motors, Drand48& rng) {
   n_ = n_sensors;
   m_ = n_motors;
   on_init(rng);
+  take_snapshot();
+  initialised_ = true;
+}
+
+void Controller::take_snapshot() {
   auto snap = std::make_unique<Snapshot>();
   for (const Entry& e : entries_) {
     switch (e.kind) {
@@ -114,10 +128,17 @@ void Controller::init(int n_sensors, int n_motors, Drand48& rng) {
       case Entry::Kind::scalar: snap->scalars.push_back(*static_cast<double*>(e.ptr)); break;
       case Entry::Kind::counter: snap->counters.push_back(*static_cast<std::int64_t*>(e.ptr)); break;
       case Entry::Kind::generator: snap->generators.push_back(static_cast<Drand48*>(e.ptr)->state()); break;
+      case Entry::Kind::child: break;  // a child keeps its own snapshot
     }
   }
   snapshot_ = std::move(snap);
-  initialised_ = true;
+}
+
+void Controller::keep_as_initial() {
+  if (!initialised_) throw std::logic_error(std::string(kind()) + ": keep_as_initial() before init()");
+  take_snapshot();
+  for (const Entry& e : entries_)
+    if (e.kind == Entry::Kind::child) static_cast<Controller*>(e.ptr)->keep_as_initial();
 }
 
 void Controller::reset() {
@@ -130,6 +151,7 @@ void Controller::reset() {
       case Entry::Kind::scalar: *static_cast<double*>(e.ptr) = snapshot_->scalars[si++]; break;
       case Entry::Kind::counter: *static_cast<std::int64_t*>(e.ptr) = snapshot_->counters[ci++]; break;
       case Entry::Kind::generator: static_cast<Drand48*>(e.ptr)->set_state(snapshot_->generators[gi++]); break;
+      case Entry::Kind::child: static_cast<Controller*>(e.ptr)->reset(); break;
     }
   }
 }
@@ -145,6 +167,9 @@ bool Controller::state_finite() const {
         break;
       case Entry::Kind::scalar:
         if (!std::isfinite(*static_cast<const double*>(e.ptr))) return false;
+        break;
+      case Entry::Kind::child:
+        if (!static_cast<const Controller*>(e.ptr)->state_finite()) return false;
         break;
       default: break;
     }
@@ -292,6 +317,11 @@ void Controller::store(std::ostream& out) const {
       case Entry::Kind::scalar: out << " " << *static_cast<const double*>(e.ptr) << "\n"; break;
       case Entry::Kind::counter: out << " " << *static_cast<const std::int64_t*>(e.ptr) << "\n"; break;
       case Entry::Kind::generator: out << " " << static_cast<const Drand48*>(e.ptr)->state() << "\n"; break;
+      case Entry::Kind::child:
+        out << "\n";
+        static_cast<const Controller*>(e.ptr)->store(out);
+        out << std::setprecision(17);
+        break;
     }
   }
   out << "end\n";
@@ -299,6 +329,13 @@ void Controller::store(std::ostream& out) const {
 
 void Controller::restore(std::istream& in) {
   if (!initialised_) throw std::logic_error(std::string(kind()) + ": restore() before init()");
+  // Read everything first, so a bad file leaves the controller (and its children) untouched.
+  Parsed parsed;
+  read_state(in, parsed);
+  apply_state(parsed);
+}
+
+void Controller::read_state(std::istream& in, Parsed& p) const {
   TokenReader r(in);
   r.expect(kMagic);
   if (r.integer("the format version") != kFormatVersion) r.fail("unsupported format version");
@@ -312,21 +349,19 @@ void Controller::restore(std::istream& in) {
   if (ns != n_ || nm != m_)
     r.fail("the file is for " + std::to_string(ns) + " sensors x " + std::to_string(nm) +
            " motors, the controller has " + std::to_string(n_) + " x " + std::to_string(m_));
-  // Read everything into temporaries first, so a bad file leaves the controller untouched.
   r.expect("parameters");
   const long long np = r.integer("the parameter count");
-  std::vector<std::pair<std::string, double>> params;
   for (long long i = 0; i < np; ++i) {
     std::string name = r.word("a parameter name");
     const double value = r.number(name.c_str());
     if (!has_parameter(name)) r.fail("unknown parameter '" + name + "'; known parameters: " + known_parameters());
-    params.emplace_back(std::move(name), value);
+    p.params.emplace_back(std::move(name), value);
   }
   r.expect("state");
   const long long ne = r.integer("the number of state entries");
   if (ne != static_cast<long long>(entries_.size()))
     r.fail("expected " + std::to_string(entries_.size()) + " state entries, found " + std::to_string(ne));
-  Snapshot s;
+  Snapshot& s = p.state;
   for (const Entry& e : entries_) {
     const std::string word = kind_word(static_cast<int>(e.kind));
     const std::string kw = r.word("a state entry");
@@ -361,11 +396,31 @@ void Controller::restore(std::istream& in) {
       case Entry::Kind::generator:
         s.generators.push_back(static_cast<std::uint64_t>(r.integer(name.c_str())));
         break;
+      case Entry::Kind::child: {
+        auto child = std::make_unique<Parsed>();
+        try {
+          static_cast<const Controller*>(e.ptr)->read_state(in, *child);
+        } catch (const std::runtime_error& err) {
+          r.fail("in " + name + ": " + err.what());
+        }
+        p.children.push_back(std::move(child));
+        break;
+      }
     }
   }
   r.expect("end");
-  for (const auto& [name, value] : params) set(name, value);  // range-checked
-  std::size_t mi = 0, si = 0, ci = 0, gi = 0;
+  // the values must pass the range checks before anything is applied
+  for (const auto& [name, value] : p.params) {
+    const ParamDecl& d = decl(name);
+    if (!(value >= d.min_value && value <= d.max_value) || (d.integer && value != std::floor(value)))
+      r.fail("parameter '" + name + "' = " + std::to_string(value) + " is outside its range " + format_range(d));
+  }
+}
+
+void Controller::apply_state(Parsed& p) {
+  for (const auto& [name, value] : p.params) set(name, value);  // checked by read_state
+  std::size_t mi = 0, si = 0, ci = 0, gi = 0, ki = 0;
+  const Snapshot& s = p.state;
   for (const Entry& e : entries_) {
     switch (e.kind) {
       case Entry::Kind::matrix: *static_cast<Eigen::MatrixXd*>(e.ptr) = s.matrices[mi++]; break;
@@ -373,6 +428,7 @@ void Controller::restore(std::istream& in) {
       case Entry::Kind::scalar: *static_cast<double*>(e.ptr) = s.scalars[si++]; break;
       case Entry::Kind::counter: *static_cast<std::int64_t*>(e.ptr) = s.counters[ci++]; break;
       case Entry::Kind::generator: static_cast<Drand48*>(e.ptr)->set_state(s.generators[gi++]); break;
+      case Entry::Kind::child: static_cast<Controller*>(e.ptr)->apply_state(*p.children[ki++]); break;
     }
   }
 }

@@ -20,9 +20,13 @@ std::unique_ptr<Controller> make_controller(const std::string& kind) {
   if (kind == "sine") return std::make_unique<SineController>();
   if (kind == "constant") return std::make_unique<ConstantController>();
   if (kind == "babbling") return std::make_unique<BabblingController>();
+  // built from its primitives by make_agent_core (read_qprimitives), not from a kind alone
+  if (kind == "qprimitives")
+    throw std::invalid_argument("qprimitives is built from its primitives: use it in an agent's controller section");
   std::string known;
   for (const auto& k : controller_kinds()) known += (known.empty() ? "" : ", ") + k;
-  throw std::invalid_argument("unknown controller kind '" + kind + "'; known kinds: " + known);
+  throw std::invalid_argument("unknown controller kind '" + kind + "'; known kinds: " + known +
+                              " (and qprimitives, with primitives:)");
 }
 
 }  // namespace lpz::ctrl

@@ -15,68 +15,94 @@ QLearning::QLearning(int states, int actions, QLearningConfig config, Drand48& r
   if (states < 1 || actions < 1)
     throw std::invalid_argument("qlearning: needs at least one state and one action, got " + std::to_string(states) +
                                 " states and " + std::to_string(actions) + " actions");
-  if (config_.eligibility < 1) throw std::invalid_argument("qlearning: eligibility must be at least 1");
-  if (config_.reward_window < 1) throw std::invalid_argument("qlearning: reward_window must be at least 1");
-  Q_ = Eigen::MatrixXd::Zero(states, actions);
-  if (config_.random_init)
-    for (int s = 0; s < states; ++s)
-      for (int a = 0; a < actions; ++a) Q_(s, a) = 0.01 * rng_.uniform();
+  s_.Q = Eigen::MatrixXd::Zero(states, actions);
   noisy_.resize(actions);
-  const std::size_t ring = static_cast<std::size_t>(config_.eligibility) + 1;
-  states_.assign(ring, 0);
-  actions_.assign(ring, 0);
-  rewards_.assign(ring, 0.0);
-  window_.assign(static_cast<std::size_t>(config_.reward_window), 0.0);
+  reconfigure(config);
+}
+
+void QLearning::reconfigure(QLearningConfig config) {
+  if (config.eligibility < 1) throw std::invalid_argument("qlearning: eligibility must be at least 1");
+  if (config.reward_window < 1) throw std::invalid_argument("qlearning: reward_window must be at least 1");
+  config_ = config;
+  start();
+}
+
+void QLearning::start() {
+  const Eigen::Index states = s_.Q.rows(), actions = s_.Q.cols();
+  s_.Q.setZero();
+  if (config_.random_init)
+    for (Eigen::Index s = 0; s < states; ++s)
+      for (Eigen::Index a = 0; a < actions; ++a) s_.Q(s, a) = 0.01 * rng_.uniform();
+  const Eigen::Index ring = config_.eligibility + 1;
+  s_.states = Eigen::VectorXd::Zero(ring);
+  s_.actions = Eigen::VectorXd::Zero(ring);
+  s_.rewards = Eigen::VectorXd::Zero(ring);
+  s_.window = Eigen::VectorXd::Zero(config_.reward_window);
+  s_.window_sum = 0;
+  s_.t = 0;
+}
+
+void QLearning::set_rates(double eps, double discount, double exploration, bool sarsa) {
+  config_.eps = eps;
+  config_.discount = discount;
+  config_.exploration = exploration;
+  config_.sarsa = sarsa;
 }
 
 int QLearning::select(int state) {
-  if (state < 0 || state >= Q_.rows())
-    throw std::out_of_range("qlearning: state " + std::to_string(state) + " outside [0, " + std::to_string(Q_.rows()) + ")");
-  for (Eigen::Index a = 0; a < Q_.cols(); ++a) noisy_(a) = Q_(state, a) + 0.001 * rng_.uniform();
+  const Eigen::MatrixXd& Q = s_.Q;
+  if (state < 0 || state >= Q.rows())
+    throw std::out_of_range("qlearning: state " + std::to_string(state) + " outside [0, " + std::to_string(Q.rows()) + ")");
+  for (Eigen::Index a = 0; a < Q.cols(); ++a) noisy_(a) = Q(state, a) + 0.001 * rng_.uniform();
   Eigen::Index best = 0;
   noisy_.maxCoeff(&best);
-  if (rng_.next() < config_.exploration) best = static_cast<Eigen::Index>(rng_.next() * static_cast<double>(Q_.cols()));
-  return static_cast<int>(std::min<Eigen::Index>(best, Q_.cols() - 1));
+  if (rng_.next() < config_.exploration) best = static_cast<Eigen::Index>(rng_.next() * static_cast<double>(Q.cols()));
+  return static_cast<int>(std::min<Eigen::Index>(best, Q.cols() - 1));
 }
 
 double QLearning::learn(int state, int action, double reward, double rate_factor) {
-  if (state < 0 || state >= Q_.rows() || action < 0 || action >= Q_.cols())
+  Eigen::MatrixXd& Q = s_.Q;
+  if (state < 0 || state >= Q.rows() || action < 0 || action >= Q.cols())
     throw std::out_of_range("qlearning: (state " + std::to_string(state) + ", action " + std::to_string(action) +
-                            ") outside the table " + std::to_string(Q_.rows()) + " x " + std::to_string(Q_.cols()));
+                            ") outside the table " + std::to_string(Q.rows()) + " x " + std::to_string(Q.cols()));
   const std::int64_t ring = config_.eligibility + 1;
-  auto at = [ring](std::int64_t t) { return static_cast<std::size_t>(t % ring); };
-  states_[at(t_)] = state;
-  actions_[at(t_)] = action;
-  rewards_[at(t_)] = reward;
-  const std::size_t w = static_cast<std::size_t>(t_ % config_.reward_window);
-  window_sum_ += reward - window_[w];
-  window_[w] = reward;
+  auto at = [ring](std::int64_t t) { return static_cast<Eigen::Index>(t % ring); };
+  auto index = [](double v) { return static_cast<Eigen::Index>(v); };
+  const std::int64_t t = s_.t;
+  s_.states(at(t)) = state;
+  s_.actions(at(t)) = action;
+  s_.rewards(at(t)) = reward;
+  const Eigen::Index w = static_cast<Eigen::Index>(t % config_.reward_window);
+  s_.window_sum += reward - s_.window(w);
+  s_.window(w) = reward;
   // the transition that ended i steps ago, with a rate falling linearly over the eligibility
-  for (int i = 1; i <= config_.eligibility && t_ - i >= 0; ++i) {
-    const int s = states_[at(t_ - i)], a = actions_[at(t_ - i)];
-    const int s1 = states_[at(t_ - i + 1)], a1 = actions_[at(t_ - i + 1)];
-    const double r = rewards_[at(t_ - i)];
-    const double next = config_.sarsa ? Q_(s1, a1) : Q_.row(s1).maxCoeff();
+  for (int i = 1; i <= config_.eligibility && t - i >= 0; ++i) {
+    const Eigen::Index s = index(s_.states(at(t - i))), a = index(s_.actions(at(t - i)));
+    const Eigen::Index s1 = index(s_.states(at(t - i + 1))), a1 = index(s_.actions(at(t - i + 1)));
+    const double r = s_.rewards(at(t - i));
+    const double next = config_.sarsa ? Q(s1, a1) : Q.row(s1).maxCoeff();
     const double rate = config_.eps * (1.0 - static_cast<double>(i - 1) / config_.eligibility) * rate_factor;
-    Q_(s, a) += rate * (r + config_.discount * next - Q_(s, a));
+    Q(s, a) += rate * (r + config_.discount * next - Q(s, a));
   }
-  ++t_;
-  return Q_(state, action);
+  s_.t = t + 1;
+  return Q(state, action);
 }
 
 double QLearning::mean_reward() const {
-  const std::int64_t n = std::min<std::int64_t>(t_, config_.reward_window);
-  return n > 0 ? window_sum_ / static_cast<double>(n) : 0.0;
+  const std::int64_t n = std::min<std::int64_t>(s_.t, config_.reward_window);
+  return n > 0 ? s_.window_sum / static_cast<double>(n) : 0.0;
 }
 
 void QLearning::store(std::ostream& out) const {
-  out << std::setprecision(17) << "qlearning " << Q_.rows() << " " << Q_.cols() << " " << t_ << "\nQ";
-  for (Eigen::Index s = 0; s < Q_.rows(); ++s)
-    for (Eigen::Index a = 0; a < Q_.cols(); ++a) out << " " << Q_(s, a);
+  const Eigen::MatrixXd& Q = s_.Q;
+  out << std::setprecision(17) << "qlearning " << Q.rows() << " " << Q.cols() << " " << s_.t << "\nQ";
+  for (Eigen::Index s = 0; s < Q.rows(); ++s)
+    for (Eigen::Index a = 0; a < Q.cols(); ++a) out << " " << Q(s, a);
   out << "\nhistory";
-  for (std::size_t i = 0; i < states_.size(); ++i) out << " " << states_[i] << " " << actions_[i] << " " << rewards_[i];
-  out << "\nwindow " << window_sum_;
-  for (double r : window_) out << " " << r;
+  for (Eigen::Index i = 0; i < s_.states.size(); ++i)
+    out << " " << s_.states(i) << " " << s_.actions(i) << " " << s_.rewards(i);
+  out << "\nwindow " << s_.window_sum;
+  for (Eigen::Index i = 0; i < s_.window.size(); ++i) out << " " << s_.window(i);
   out << "\n";
 }
 
@@ -84,32 +110,27 @@ void QLearning::restore(std::istream& in) {
   auto fail = [](const std::string& m) { throw std::runtime_error("qlearning state: " + m); };
   std::string word;
   Eigen::Index rows = 0, cols = 0;
-  std::int64_t t = 0;
-  if (!(in >> word >> rows >> cols >> t) || word != "qlearning") fail("expected 'qlearning <states> <actions> <steps>'");
-  if (rows != Q_.rows() || cols != Q_.cols())
+  State n;
+  if (!(in >> word >> rows >> cols >> n.t) || word != "qlearning") fail("expected 'qlearning <states> <actions> <steps>'");
+  if (rows != s_.Q.rows() || cols != s_.Q.cols())
     fail("the file holds a " + std::to_string(rows) + " x " + std::to_string(cols) + " table, this one is " +
-         std::to_string(Q_.rows()) + " x " + std::to_string(Q_.cols()));
-  Eigen::MatrixXd Q(rows, cols);
+         std::to_string(s_.Q.rows()) + " x " + std::to_string(s_.Q.cols()));
+  n.Q.resize(rows, cols);
   if (!(in >> word) || word != "Q") fail("expected 'Q'");
   for (Eigen::Index s = 0; s < rows; ++s)
     for (Eigen::Index a = 0; a < cols; ++a)
-      if (!(in >> Q(s, a))) fail("Q: unexpected end or a non-number");
-  std::vector<int> states(states_.size()), actions(actions_.size());
-  std::vector<double> rewards(rewards_.size()), window(window_.size());
+      if (!(in >> n.Q(s, a))) fail("Q: unexpected end or a non-number");
+  n.states.resize(s_.states.size());
+  n.actions.resize(s_.actions.size());
+  n.rewards.resize(s_.rewards.size());
+  n.window.resize(s_.window.size());
   if (!(in >> word) || word != "history") fail("expected 'history' (the file may have another eligibility)");
-  for (std::size_t i = 0; i < states.size(); ++i)
-    if (!(in >> states[i] >> actions[i] >> rewards[i])) fail("history: unexpected end or a non-number");
-  double window_sum = 0;
-  if (!(in >> word >> window_sum) || word != "window") fail("expected 'window <sum>'");
-  for (double& r : window)
-    if (!(in >> r)) fail("window: unexpected end or a non-number");
-  Q_ = Q;
-  states_ = states;
-  actions_ = actions;
-  rewards_ = rewards;
-  window_ = window;
-  window_sum_ = window_sum;
-  t_ = t;
+  for (Eigen::Index i = 0; i < n.states.size(); ++i)
+    if (!(in >> n.states(i) >> n.actions(i) >> n.rewards(i))) fail("history: unexpected end or a non-number");
+  if (!(in >> word >> n.window_sum) || word != "window") fail("expected 'window <sum>'");
+  for (Eigen::Index i = 0; i < n.window.size(); ++i)
+    if (!(in >> n.window(i))) fail("window: unexpected end or a non-number");
+  s_ = std::move(n);
 }
 
 }  // namespace lpz::ctrl

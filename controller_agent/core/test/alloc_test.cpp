@@ -93,6 +93,38 @@ TEST_P(NoAllocationGuided, WithCrossMotorTeachingAndReward) {
 INSTANTIATE_TEST_SUITE_P(Teachable, NoAllocationGuided,
                          ::testing::Combine(::testing::Values("sox", "invertmotornstep"), ::testing::Values(2, 5, 16)));
 
+// Q-learning over primitives (a stored-state Sox is restored the same way as these fresh ones):
+// choosing, blending, learning and the internals allocate nothing per step.
+TEST(NoAllocation, QPrimitivesPerStep) {
+  const auto entry = lpz::config::Node::parse(R"(
+agents:
+  - id: q
+    controller:
+      kind: qprimitives
+      params: {interval: 3, exploration: 0.3, eligibility: 3, blend: 2}
+      primitives: [{kind: sox}, {kind: sine}, {kind: babbling}, {kind: constant, params: {value: 0.5}}]
+      q_state: {sensors: [0, 1], thresholds: [0.2, 0.5]}
+      q_reward: {speed: [0], proximity: [1]}
+    wiring: {noise: colored, strength: 0.05}
+)", "alloc.yaml")["agents"].items().at(0);
+  auto agent = make_agent_core(entry, 1);
+  agent->init(4, 4);
+  TanhWorld world;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(4, 0.1), y(4), xn(4), internals(agent->internal_count());
+  auto run = [&](int steps) {
+    for (int t = 0; t < steps; ++t) {
+      agent->step(x, y);
+      agent->internals(internals);
+      world.advance(x, y, xn);
+      x.swap(xn);
+    }
+  };
+  run(60);
+  const long before = g_allocations.load();
+  run(300);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 TEST(NoAllocation, TheCounterWorks) {
   const long before = g_allocations.load();
   Eigen::VectorXd v(17);

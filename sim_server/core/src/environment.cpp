@@ -200,20 +200,7 @@ std::unique_ptr<btCollisionShape> obstacle_shape(const ObstacleSpec& o) {
 
 }  // namespace
 
-std::string resolve_path(const Node& node) {
-  namespace fs = std::filesystem;
-  const std::string name = node.as<std::string>();
-  const fs::path p(name);
-  if (p.is_absolute()) {
-    if (!fs::exists(p)) node.fail("file not found: " + name);
-    return name;
-  }
-  const fs::path beside = fs::path(node.file()).parent_path() / p;
-  if (fs::exists(beside)) return beside.string();
-  if (fs::exists(p)) return name;
-  node.fail("file not found: tried " + beside.string() + " (beside the config file) and " +
-            (fs::current_path() / p).string());
-}
+std::string resolve_path(const Node& node) { return lpz::config::resolve_file(node); }
 
 const std::vector<std::string>& environment_keys() {
   static const std::vector<std::string> keys{"ground", "arena", "obstacles", "walls", "terrain"};

@@ -123,6 +123,9 @@ class AgentCore {
 // file:line:key and the allowed names/range.
 std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& agent_entry, std::uint64_t seed);
 
+// The `params:` mapping of a controller section applied to `controller`; errors as in make_agent_core.
+void apply_controller_params(Controller& controller, const lpz::config::Node& params);
+
 // The `wiring:` of an agent entry alone (absent: one to one, no noise); errors as in make_agent_core.
 Wiring read_wiring(const std::optional<lpz::config::Node>& wiring);
 

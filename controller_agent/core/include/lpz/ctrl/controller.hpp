@@ -72,6 +72,9 @@ class Controller {
 
   // Back to the state right after init (parameters keep their current values).
   void reset();
+  // Makes the current state the one reset() returns to (a controller restored from a stored
+  // state and used as a part of another, e.g. a primitive, resets to what was stored).
+  void keep_as_initial();
   // False if any state element is NaN or infinite.
   bool state_finite() const;
 
@@ -102,6 +105,9 @@ class Controller {
   void state_counter(const std::string& name, std::int64_t* value);
   // Separate generators the controller owns (stored with the state).
   void state_generator(const std::string& name, Drand48* rng);
+  // A controller this one owns and drives (e.g. a primitive): its whole state is stored inside
+  // this one's, restored with it (all or nothing), reset with it and checked by state_finite().
+  void state_child(const std::string& name, Controller* child);
 
   // Allocate and initialise the state (n_, m_ are set). Preallocate all workspaces here.
   virtual void on_init(Drand48& rng) = 0;
@@ -122,12 +128,16 @@ class Controller {
 
  private:
   struct Entry {
-    enum class Kind { matrix, vector, scalar, counter, generator } kind;
+    enum class Kind { matrix, vector, scalar, counter, generator, child } kind;
     std::string name;
     void* ptr;
     bool logged;
   };
   struct Snapshot;
+  struct Parsed;  // a state file read but not applied yet
+  void take_snapshot();
+  void read_state(std::istream& in, Parsed& out) const;  // throws, changes nothing
+  void apply_state(Parsed& parsed);
   const ParamDecl& decl(const std::string& name) const;
   std::string known_parameters() const;
 

@@ -36,24 +36,39 @@ class QLearning {
   // returns Q(state, action).
   double learn(int state, int action, double reward, double rate_factor = 1);
 
-  const Eigen::MatrixXd& Q() const { return Q_; }
+  const Eigen::MatrixXd& Q() const { return s_.Q; }
   const QLearningConfig& config() const { return config_; }
   void set_exploration(double e) { config_.exploration = e; }
+  // The rates and flags that may change while learning (eps, discount, exploration, sarsa);
+  // eligibility, reward_window and random_init stay as constructed (reconfigure changes those).
+  void set_rates(double eps, double discount, double exploration, bool sarsa);
+  // A new configuration and a fresh start: the table as at construction, no history.
+  void reconfigure(QLearningConfig config);
   double mean_reward() const;  // over the last reward_window learning steps
-  std::int64_t steps() const { return t_; }
+  std::int64_t steps() const { return s_.t; }
 
   void store(std::ostream& out) const;
   void restore(std::istream& in);  // std::runtime_error naming what does not match
 
+  // Everything that changes while learning, for a controller that keeps the learner's state
+  // with its own (Controller::state_matrix etc.): the table, the last eligibility + 1 steps
+  // (state, action, reward; ring indexed by step % (eligibility + 1)), the reward window.
+  struct State {
+    Eigen::MatrixXd Q;
+    Eigen::VectorXd states, actions, rewards;  // whole numbers in the first two
+    Eigen::VectorXd window;
+    double window_sum = 0;
+    std::int64_t t = 0;
+  };
+  State& state() { return s_; }
+
  private:
+  void start();
+
   QLearningConfig config_;
   Drand48& rng_;
-  Eigen::MatrixXd Q_;
+  State s_;
   Eigen::VectorXd noisy_;
-  std::vector<int> states_, actions_;
-  std::vector<double> rewards_, window_;
-  double window_sum_ = 0;
-  std::int64_t t_ = 0;
 };
 
 }  // namespace lpz::ctrl
