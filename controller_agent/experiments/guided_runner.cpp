@@ -9,7 +9,12 @@
 // 0..max_lag steps (either direction), second half of the run; first_moving_s: end of the first
 // window whose travel speed reaches --moving (-1: never); asymmetry: mean |x_0 - x_1| of the first
 // two sensors (the TwoWheeled's wheel speeds), second half.
-// Variants drop parts of the agents' configuration: --without cross_motor, --without reward.
+// collisions_per_min: contacts of the robot with walls and obstacles that begin after at least
+// --gap seconds without one, per minute, from --measure-from on; contact_fraction: the share of
+// those steps in contact.
+// Variants drop parts of the agents' configuration: --without cross_motor, --without reward;
+// --controller '{kind: sox}' replaces the controller section; --set name=value sets a parameter at
+// the start, --then name=value at --measure-from; --store FILE keeps the agent's state at the end.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +27,7 @@
 
 #include "lpz/config.hpp"
 #include "lpz/ctrl/agent_core.hpp"
+#include "lpz/sim/contacts.hpp"
 #include "lpz/sim/world.hpp"
 
 namespace {
@@ -44,6 +50,16 @@ double best_lagged_correlation(const std::vector<double>& a, const std::vector<d
   return best;
 }
 
+std::pair<std::string, double> assignment(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw std::invalid_argument("expected name=value, got '" + text + "'");
+  std::size_t used = 0;
+  const std::string value = text.substr(eq + 1);
+  const double v = std::stod(value, &used);
+  if (used != value.size()) throw std::invalid_argument("'" + value + "' is not a number");
+  return {text.substr(0, eq), v};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -61,6 +77,20 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cross_motor", "reward"}));
   app.add_option("--max-lag", max_lag, "coordination: largest lag between neighbouring joints (steps)");
   app.add_option("--moving", moving, "speed [m/s] that counts as moving (for first_moving_s, 5 s windows)");
+  std::string controller_yaml, store_path;
+  std::vector<std::string> sets, thens;
+  long measure_from = 0;
+  double gap = 0.5;
+  app.add_option("--controller", controller_yaml, "replace the agent's controller section, e.g. '{kind: sox}'");
+  app.add_option("--set", sets, "set an agent parameter at the start: name=value (repeatable)");
+  app.add_option("--then", thens, "set an agent parameter at --measure-from: name=value (repeatable)");
+  app.add_option("--measure-from", measure_from, "first step of the collision measure (default 0)");
+  app.add_option("--gap", gap, "seconds without contact before a contact counts as a new collision");
+  app.add_option("--store", store_path, "store the agent's state here after the run");
+  std::string trace_path;
+  long trace_every = 10;
+  app.add_option("--trace", trace_path, "write t, position, contacts, sensors, motors as CSV every --trace-every steps");
+  app.add_option("--trace-every", trace_every, "steps between two trace rows")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {
     YAML::Node root = YAML::LoadFile(path);
@@ -69,6 +99,7 @@ int main(int argc, char** argv) {
       if (key == "cross_motor") entry["controller"].remove("cross_motor");
       if (key == "reward") entry.remove("reward");
     }
+    if (!controller_yaml.empty()) entry["controller"] = YAML::Load(controller_yaml);
     const lpz::config::Node doc(root, path, "");
     if (steps <= 0) steps = doc["experiment"].get<long long>("steps");
     auto worlds = lpz::sim::build_worlds(doc["sim"], seed);
@@ -79,6 +110,10 @@ int main(int argc, char** argv) {
     const auto& info = world.robot_info(robot);
     const int n = static_cast<int>(info.sensor_names.size()), m = static_cast<int>(info.motor_names.size());
     agent->init(n, m);
+    for (const std::string& a : sets) {
+      const auto [name, value] = assignment(a);
+      agent->set(name, value);
+    }
 
     const double dt = world.params().step_size * world.params().control_interval;
     const long window = std::max(1L, static_cast<long>(std::lround(5.0 / dt)));
@@ -104,11 +139,54 @@ int main(int argc, char** argv) {
     double travel_sum = 0, late_travel_sum = 0, forward_sum = 0, reward_sum = 0, first_moving = -1;
     long windows = 0, late_windows = 0;
     double asymmetry_sum = 0;
+    long collisions = 0, contact_steps = 0, measured = 0;
+    long last_contact = -1000000000L;
+    const long gap_steps = std::lround(gap / dt);
+    std::FILE* trace = nullptr;
+    std::vector<Eigen::Index> trace_internals;
+    if (!trace_path.empty()) {
+      trace = std::fopen(trace_path.c_str(), "w");
+      if (!trace) throw std::runtime_error("cannot write '" + trace_path + "'");
+      std::fprintf(trace, "t,px,py,contacts");
+      for (const auto& name : info.sensor_names) std::fprintf(trace, ",x_%s", name.c_str());
+      for (const auto& name : info.motor_names) std::fprintf(trace, ",y_%s", name.c_str());
+      const auto names = agent->internal_names();  // the agent's scalar internals (no [i] in the name)
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i].find('[') == std::string::npos) {
+          trace_internals.push_back(static_cast<Eigen::Index>(i));
+          std::fprintf(trace, ",%s", names[i].c_str());
+        }
+      std::fprintf(trace, "\n");
+    }
+    Eigen::VectorXd internals;
     for (long t = 0; t < steps; ++t) {
+      if (t == measure_from)
+        for (const std::string& a : thens) {
+          const auto [name, value] = assignment(a);
+          agent->set(name, value);
+        }
       world.sensors(robot, x.data(), static_cast<std::size_t>(n));
       agent->step(x, y);
       world.set_motors(robot, y.data(), static_cast<std::size_t>(m));
       world.step();
+      const std::size_t contacts = lpz::sim::environment_contacts(world, robot);
+      if (trace && t % trace_every == 0) {
+        const auto b = world.robot_state(robot);
+        std::fprintf(trace, "%.2f,%.4f,%.4f,%zu", static_cast<double>(t + 1) * dt, b.position[0], b.position[1], contacts);
+        for (int i = 0; i < n; ++i) std::fprintf(trace, ",%.4f", x(i));
+        for (int i = 0; i < m; ++i) std::fprintf(trace, ",%.4f", y(i));
+        agent->internals(internals);
+        for (Eigen::Index i : trace_internals) std::fprintf(trace, ",%.6g", internals(i));
+        std::fprintf(trace, "\n");
+      }
+      if (t >= measure_from) {
+        ++measured;
+        if (contacts > 0) {
+          if (t - last_contact > gap_steps) ++collisions;
+          last_contact = t;
+          ++contact_steps;
+        }
+      }
       const lpz::sim::BodyState s = world.robot_state(robot);
       lpz::ctrl::PoseSample pose{static_cast<std::uint64_t>(t), s.position, s.orientation, s.linear_velocity};
       agent->on_pose(pose);
@@ -137,9 +215,14 @@ int main(int argc, char** argv) {
       coordination += std::max(best_lagged_correlation(a, b, max_lag), best_lagged_correlation(b, a, max_lag));
     }
     coordination /= std::max(1, n - 1);
-    std::printf("%llu %.6f %.6f %.6f %.6f %.2f %.6f %.6f\n", static_cast<unsigned long long>(seed),
+    const double minutes = static_cast<double>(measured) * dt / 60;
+    std::printf("%llu %.6f %.6f %.6f %.6f %.2f %.6f %.6f %.6f %.6f\n", static_cast<unsigned long long>(seed),
                 travel_sum / std::max(1L, windows), late_travel_sum / std::max(1L, late_windows), forward_sum / steps,
-                coordination, first_moving, reward_sum / steps, asymmetry_sum / static_cast<double>(steps - steps / 2));
+                coordination, first_moving, reward_sum / steps, asymmetry_sum / static_cast<double>(steps - steps / 2),
+                minutes > 0 ? static_cast<double>(collisions) / minutes : 0.0,
+                static_cast<double>(contact_steps) / static_cast<double>(std::max(1L, measured)));
+    if (trace) std::fclose(trace);
+    if (!store_path.empty()) agent->store_file(store_path);
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "lpz_guided_runner: " << e.what() << "\n";

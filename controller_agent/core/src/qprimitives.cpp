@@ -9,29 +9,36 @@ namespace lpz::ctrl {
 
 int StateBins::count() const {
   int c = 1;
-  for (std::size_t i = 0; i < sensors.size(); ++i) c *= static_cast<int>(thresholds.size()) + 1;
+  for (const Group& g : groups)
+    for (std::size_t i = 0; i < g.sensors.size(); ++i) c *= static_cast<int>(g.thresholds.size()) + 1;
   return c;
 }
 
 int StateBins::state_of(const Eigen::VectorXd& x) const {
-  const int bins = static_cast<int>(thresholds.size()) + 1;
   int state = 0, digit = 1;
-  for (int sensor : sensors) {
-    const double v = std::abs(x(sensor));
-    int bin = 0;
-    while (bin < bins - 1 && v >= thresholds[static_cast<std::size_t>(bin)]) ++bin;
-    state += bin * digit;
-    digit *= bins;
+  for (const Group& g : groups) {
+    const int bins = static_cast<int>(g.thresholds.size()) + 1;
+    for (int sensor : g.sensors) {
+      const double v = std::abs(x(sensor));
+      int bin = 0;
+      while (bin < bins - 1 && v >= g.thresholds[static_cast<std::size_t>(bin)]) ++bin;
+      state += bin * digit;
+      digit *= bins;
+    }
   }
   return state;
 }
 
 namespace {
 int checked_state_count(const StateBins& bins) {
-  if (bins.sensors.empty()) throw std::invalid_argument("qprimitives: the state needs at least one sensor");
-  if (!std::is_sorted(bins.thresholds.begin(), bins.thresholds.end()))
-    throw std::invalid_argument("qprimitives: the state's thresholds must be ascending");
-  const double states = std::pow(static_cast<double>(bins.thresholds.size() + 1), static_cast<double>(bins.sensors.size()));
+  double states = 1;
+  for (const StateBins::Group& g : bins.groups) {
+    if (g.sensors.empty()) throw std::invalid_argument("qprimitives: a state group needs at least one sensor");
+    if (!std::is_sorted(g.thresholds.begin(), g.thresholds.end()))
+      throw std::invalid_argument("qprimitives: the state's thresholds must be ascending");
+    states *= std::pow(static_cast<double>(g.thresholds.size() + 1), static_cast<double>(g.sensors.size()));
+  }
+  if (bins.groups.empty()) throw std::invalid_argument("qprimitives: the state needs at least one sensor");
   if (states > 100000) throw std::invalid_argument("qprimitives: more than 100000 states (fewer sensors or thresholds)");
   return bins.count();
 }
@@ -61,6 +68,7 @@ QPrimitives::QPrimitives(std::vector<Primitive> primitives, StateBins bins, Sens
   declare({"penalty", 1, 0, 100, "reward of a step closer than near"}, &penalty_);
   declare({"turn", 0.5, 0, 10, "weight of turning (half the spread of the speed sensors) in the reward"}, &turn_);
   declare({"proximity", 0, 0, 10, "weight of the proximity in the reward below near"}, &proximity_);
+  declare({"stall", 0, 0, 10, "weight of the wheels' lag behind their commands (blocked) in the reward"}, &stall_);
 
   // Logged internals: the choice and its reward, then the table.
   state_scalar("state", &state_, true);
@@ -77,6 +85,7 @@ QPrimitives::QPrimitives(std::vector<Primitive> primitives, StateBins bins, Sens
   state_scalar("q_window_sum", &q.window_sum, false);
   state_counter("q_t", &q.t);
   state_scalar("reward_sum", &reward_sum_, false);
+  state_vector("y_last", &y_last_, false);
   state_counter("previous_action", &previous_action_);
   state_counter("since_choice", &since_choice_);
   state_counter("t", &t_);
@@ -106,7 +115,7 @@ void QPrimitives::check_dimensions(int n, int m) const {
         throw std::invalid_argument(std::string("qprimitives: ") + what + " sensor " + std::to_string(s) +
                                     " does not exist; the robot's controller has " + std::to_string(n) + " sensors");
   };
-  check(bins_.sensors, "state");
+  for (const StateBins::Group& g : bins_.groups) check(g.sensors, "state");
   check(reward_.speed, "reward speed");
   check(reward_.proximity, "reward proximity");
   for (std::size_t i = 0; i < primitives_.size(); ++i) {
@@ -133,6 +142,7 @@ void QPrimitives::on_init(Drand48& rng) {
   state_ = action_ = step_reward_ = interval_reward_ = reward_sum_ = 0;
   previous_action_ = since_choice_ = t_ = 0;
   y_previous_ = Eigen::VectorXd::Zero(m_);
+  y_last_ = Eigen::VectorXd::Zero(m_);
 }
 
 void QPrimitives::on_parameter_set(const std::string& name) {
@@ -140,7 +150,7 @@ void QPrimitives::on_parameter_set(const std::string& name) {
     learner_.set_rates(eps_, discount_, exploration_, sarsa_ != 0);
 }
 
-double QPrimitives::sensor_reward(const Eigen::VectorXd& x) const {
+double QPrimitives::sensor_reward(const Eigen::VectorXd& x, const Eigen::VectorXd& y_last) const {
   double proximity = 0;
   for (int i : reward_.proximity) proximity = std::max(proximity, std::abs(x(i)));
   if (!reward_.proximity.empty() && proximity > near_) return -penalty_;
@@ -151,13 +161,19 @@ double QPrimitives::sensor_reward(const Eigen::VectorXd& x) const {
     lo = k == 0 ? v : std::min(lo, v);
     hi = k == 0 ? v : std::max(hi, v);
   }
+  double stall = 0;
+  int stall_terms = 0;
+  for (std::size_t k = 0; k < reward_.speed.size() && static_cast<Eigen::Index>(k) < y_last.size(); ++k, ++stall_terms)
+    stall += std::abs(y_last(static_cast<Eigen::Index>(k)) - x(reward_.speed[k]));
+  if (stall_terms > 0) stall /= stall_terms;
   if (!reward_.speed.empty()) speed /= static_cast<double>(reward_.speed.size());
-  return speed - turn_ * (hi - lo) / 2 - proximity_ * proximity;
+  return speed - turn_ * (hi - lo) / 2 - proximity_ * proximity - stall_ * stall;
 }
 
 void QPrimitives::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
   // x shows what the motors of the last step did: its reward belongs to the running choice
-  step_reward_ = has_sensor_reward() ? sensor_reward(x) : external_reward_;
+  // the agent's reward (0 without one) plus the sensors' (if configured)
+  step_reward_ = external_reward_ + (has_sensor_reward() ? sensor_reward(x, y_last_) : 0.0);
   if (t_ > 0) reward_sum_ += step_reward_;
   const std::int64_t interval = as_int(interval_);
   if (t_ == 0 || since_choice_ >= interval) {
@@ -182,6 +198,7 @@ void QPrimitives::on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
     const double w = ts / slide;
     for (int i = 0; i < m_; ++i) y(i) = y_previous_(i) * (1 - w) + y(i) * w;
   }
+  y_last_ = y;
   ++since_choice_;
   ++t_;
 }

@@ -111,14 +111,21 @@ std::unique_ptr<QPrimitives> read_qprimitives(const Node& ctrl) {
     }
   }
 
+  // one group {sensors, thresholds} or a list of them
   const Node state = ctrl["q_state"];
-  state.expect_only({"sensors", "thresholds"});
   StateBins bins;
-  bins.sensors = sensor_list(state["sensors"]);
-  if (bins.sensors.empty()) state["sensors"].fail("the state needs at least one sensor");
-  bins.thresholds = state["thresholds"].as<std::vector<double>>();
-  for (std::size_t i = 1; i < bins.thresholds.size(); ++i)
-    if (!(bins.thresholds[i] > bins.thresholds[i - 1])) state["thresholds"].fail("thresholds must be ascending");
+  const std::vector<Node> groups = state.is_sequence() ? state.items() : std::vector<Node>{state};
+  if (groups.empty()) state.fail("expected {sensors: [...], thresholds: [...]} or a list of them");
+  for (const Node& g : groups) {
+    g.expect_only({"sensors", "thresholds"});
+    StateBins::Group group;
+    group.sensors = sensor_list(g["sensors"]);
+    if (group.sensors.empty()) g["sensors"].fail("the state needs at least one sensor");
+    group.thresholds = g["thresholds"].as<std::vector<double>>();
+    for (std::size_t i = 1; i < group.thresholds.size(); ++i)
+      if (!(group.thresholds[i] > group.thresholds[i - 1])) g["thresholds"].fail("thresholds must be ascending");
+    bins.groups.push_back(std::move(group));
+  }
 
   SensorReward reward;
   if (auto r = ctrl.find("q_reward")) {

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "lpz/ctrl/simple.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace lpz::ctrl {
 
@@ -38,9 +40,17 @@ void SineController::on_step(const Eigen::VectorXd&, Eigen::VectorXd& y) {
 
 ConstantController::ConstantController() {
   declare({"value", 0, -1, 1, "value of every motor (0: zero controller)"}, &value_);
+  declare({"per_motor", 0, 0, 1, "1: motor i takes value[i] (the first 16 motors)", true}, &per_motor_);
+  for (int i = 0; i < kMaxPerMotor; ++i)
+    declare({"value[" + std::to_string(i) + "]", 0, -1, 1, "value of motor " + std::to_string(i) + " with per_motor"},
+            &value_i_[i]);
 }
 void ConstantController::on_init(Drand48&) {}
-void ConstantController::on_step(const Eigen::VectorXd&, Eigen::VectorXd& y) { y.setConstant(value_); }
+void ConstantController::on_step(const Eigen::VectorXd&, Eigen::VectorXd& y) {
+  y.setConstant(value_);
+  if (per_motor_ != 0)
+    for (int i = 0; i < std::min<int>(m_, kMaxPerMotor); ++i) y(i) = value_i_[i];
+}
 
 BabblingController::BabblingController() {
   declare({"amplitude", 1, 0, 1, "motors are uniform in [-amplitude, amplitude]"}, &amplitude_);

@@ -316,6 +316,15 @@ TEST(Simple, ConstantAndZero) {
   c->step(x0_2d(), y);
   EXPECT_EQ(y, Eigen::VectorXd::Constant(3, -0.4));
   EXPECT_THROW(c->set("value", 2), std::out_of_range);
+  c->set("value[0]", 0.3);
+  c->set("value[2]", -0.9);
+  c->step(x0_2d(), y);
+  EXPECT_EQ(y, Eigen::VectorXd::Constant(3, -0.4)) << "value[i] only with per_motor";
+  c->set("per_motor", 1);
+  c->step(x0_2d(), y);
+  EXPECT_EQ(y(0), 0.3);
+  EXPECT_EQ(y(1), 0.0);
+  EXPECT_EQ(y(2), -0.9);
 }
 
 TEST(Simple, BabblingDrawsFromTheAgentsGenerator) {

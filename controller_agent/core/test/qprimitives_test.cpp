@@ -83,19 +83,23 @@ int action_of(const Eigen::VectorXd& y) { return y(0) > 0 ? 0 : 1; }
 }  // namespace
 
 TEST(QPrimitives, StateBinsAndSensorRewardByHand) {
-  StateBins bins{{0, 2}, {0.2, 0.6}};  // 3 bins per sensor, 9 states
+  StateBins bins{{{{0, 2}, {0.2, 0.6}}}};  // 3 bins per sensor, 9 states
   EXPECT_EQ(bins.count(), 9);
   Eigen::VectorXd x(3);
   x << 0.1, 0.9, -0.3;  // |x0| bin 0, |x2| bin 1: state 0 + 1 * 3
   EXPECT_EQ(bins.state_of(x), 3);
   x << -0.7, 0, 0.6;  // bin 2, bin 2 (0.6 is the lower edge of the top bin)
   EXPECT_EQ(bins.state_of(x), 2 + 2 * 3);
+  bins.groups.push_back({{1}, {0.5}});  // a second group: x1 in 2 bins, the highest digit
+  EXPECT_EQ(bins.count(), 18);
+  x << 0.1, -0.9, -0.3;
+  EXPECT_EQ(bins.state_of(x), 3 + 1 * 9);
 
   auto core = make_agent_core(agent_entry(R"(
   - id: q
     controller:
       kind: qprimitives
-      params: {near: 0.5, penalty: 2, turn: 0.5, proximity: 0.25}
+      params: {near: 0.5, penalty: 2, turn: 0.5, proximity: 0.25, stall: 0.5}
       primitives: [{kind: constant}]
       q_state: {sensors: [2], thresholds: [0.5]}
       q_reward: {speed: [0, 1], proximity: [2, 3]}
@@ -103,11 +107,12 @@ TEST(QPrimitives, StateBinsAndSensorRewardByHand) {
                               1);
   core->init(4, 2);
   const auto& q = static_cast<const QPrimitives&>(core->controller());
-  Eigen::VectorXd s(4);
-  s << 0.8, 0.4, 0.1, -0.3;  // v = 0.6, spread (0.8 - 0.4) / 2 = 0.2, p = 0.3
-  EXPECT_DOUBLE_EQ(q.sensor_reward(s), 0.6 - 0.5 * 0.2 - 0.25 * 0.3);
+  Eigen::VectorXd s(4), y(2);
+  y << 0.9, 0.9;  // the motors of the step before: the wheels lag by 0.1 and 0.5
+  s << 0.8, 0.4, 0.1, -0.3;  // v = 0.6, spread (0.8 - 0.4) / 2 = 0.2, p = 0.3, stall (0.1 + 0.5) / 2
+  EXPECT_DOUBLE_EQ(q.sensor_reward(s, y), 0.6 - 0.5 * 0.2 - 0.25 * 0.3 - 0.5 * 0.3);
   s << 0.8, 0.4, 0.1, -0.51;  // closer than near: the penalty alone
-  EXPECT_DOUBLE_EQ(q.sensor_reward(s), -2.0);
+  EXPECT_DOUBLE_EQ(q.sensor_reward(s, y), -2.0);
 }
 
 // Every second step a choice; the reward of an interval is the mean of its steps' rewards (the

@@ -24,26 +24,32 @@ struct Primitive {
   std::string where;  // "file:line: key: " of its configuration, for messages
 };
 
-// The discrete state: each listed sensor's |x_i| falls into one of thresholds.size() + 1 bins
-// (bin k: thresholds[k-1] <= |x_i| < thresholds[k]); state = sum_j bin_j * B^j, the first
-// sensor the lowest digit (B = number of bins).
+// The discrete state: in each group, each listed sensor's |x_i| falls into one of
+// thresholds.size() + 1 bins (bin k: thresholds[k-1] <= |x_i| < thresholds[k]); the state is the
+// mixed-radix number of all the bins, the first sensor of the first group the lowest digit.
 struct StateBins {
-  std::vector<int> sensors;
-  std::vector<double> thresholds;  // ascending
-  int count() const;               // B^sensors.size()
+  struct Group {
+    std::vector<int> sensors;
+    std::vector<double> thresholds;  // ascending
+  };
+  std::vector<Group> groups;
+  int count() const;  // product over the sensors of their bin counts
   int state_of(const Eigen::VectorXd& x) const;
 };
 
 // The reward from the robot's own sensors (obstacle avoidance): proximity p = max |x_i| over the
-// `proximity` sensors, speed v = mean of the `speed` sensors, turning w = (max - min) / 2 of them.
+// `proximity` sensors, speed v = mean of the `speed` sensors, turning w = (max - min) / 2 of them,
+// stall s = mean |y_k - x_speed[k]| (speed sensor k measures what motor k was told: a blocked
+// wheel lags its command).
 struct SensorReward {
   std::vector<int> speed, proximity;
 };
 
 class QPrimitives final : public Controller {
  public:
-  // std::invalid_argument for no primitives, no state sensors, or primitives of unequal sizes.
-  // `reward` empty (no sensors in it): the reward comes from set_reward() (the agent's).
+  // std::invalid_argument for no primitives or no state sensors. The reward of a step is the
+  // one given by set_reward() (the agent's pose reward; 0 without) plus the sensor reward (0 when
+  // `reward` lists no sensors).
   QPrimitives(std::vector<Primitive> primitives, StateBins bins, SensorReward reward);
   const char* kind() const override { return "qprimitives"; }
 
@@ -54,8 +60,9 @@ class QPrimitives final : public Controller {
   const Eigen::MatrixXd& Q() const { return learner_.Q(); }
   int chosen() const { return static_cast<int>(action_); }
   int state() const { return static_cast<int>(state_); }
-  // The reward of one step from the sensors (the rule above, with the current parameters).
-  double sensor_reward(const Eigen::VectorXd& x) const;
+  // The reward of one step from the sensors x and the motors of the step before, y_last (the rule
+  // above, with the current parameters).
+  double sensor_reward(const Eigen::VectorXd& x, const Eigen::VectorXd& y_last) const;
 
   bool supports_reward() const override { return true; }
   void set_reward(double r) override { external_reward_ = r; }
@@ -75,14 +82,15 @@ class QPrimitives final : public Controller {
   SensorReward reward_;
   // parameters
   double interval_, eps_, discount_, exploration_, eligibility_, sarsa_, blend_;
-  double near_, penalty_, turn_, proximity_;
+  double near_, penalty_, turn_, proximity_, stall_;
   // state
   Drand48 rng_;  // exploration and tie noise (seeded from the agent's generator at init)
   QLearning learner_;
   double state_ = 0, action_ = 0, step_reward_ = 0, interval_reward_ = 0, reward_sum_ = 0;
   std::int64_t previous_action_ = 0, since_choice_ = 0, t_ = 0;
   double external_reward_ = 0;
-  Eigen::VectorXd y_previous_;
+  Eigen::VectorXd y_previous_;  // the previous primitive's motors while fading
+  Eigen::VectorXd y_last_;      // the motors of the last step (for the stall term)
 };
 
 // The controller section of an agent entry with kind qprimitives (what make_agent_core calls):

@@ -26,9 +26,11 @@ class SineController final : public Controller {
   std::int64_t t_ = 0;
 };
 
-// y_i = value for every motor (value 0: the zero controller).
+// y_i = value for every motor (value 0: the zero controller); with per_motor = 1, y_i = value[i]
+// for the first kMaxPerMotor motors (a fixed manoeuvre, e.g. turning on the spot).
 class ConstantController final : public Controller {
  public:
+  static constexpr int kMaxPerMotor = 16;
   ConstantController();
   const char* kind() const override { return "constant"; }
 
@@ -37,7 +39,8 @@ class ConstantController final : public Controller {
   void on_step(const Eigen::VectorXd& x, Eigen::VectorXd& y) override;
 
  private:
-  double value_;
+  double value_, per_motor_;
+  double value_i_[kMaxPerMotor];
 };
 
 // Motor babbling: y_i = amplitude * U(-1, 1) from the agent's generator (m draws per step, in
