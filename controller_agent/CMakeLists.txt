@@ -16,7 +16,8 @@ add_library(lpz_controllers STATIC
   core/src/worlds.cpp
   core/src/cross_motor.cpp
   core/src/reward.cpp
-  core/src/qlearning.cpp)
+  core/src/qlearning.cpp
+  core/src/experts.cpp)
 target_include_directories(lpz_controllers PUBLIC core/include)
 target_link_libraries(lpz_controllers PUBLIC Eigen3::Eigen lpz_config)
 # Never fuse a*b+c into one FMA (even with -march=native): it rounds once instead of twice and the
@@ -34,7 +35,8 @@ add_executable(lpz_controllers_test
   core/test/agent_core_test.cpp
   core/test/cross_motor_test.cpp
   core/test/reward_test.cpp
-  core/test/qlearning_test.cpp)
+  core/test/qlearning_test.cpp
+  core/test/experts_test.cpp)
 # offline.cpp is compiled into the test too (its CSV output is tested).
 target_sources(lpz_controllers_test PRIVATE core/test/offline_test.cpp offline.cpp)
 target_include_directories(lpz_controllers_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

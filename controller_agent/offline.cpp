@@ -132,6 +132,8 @@ int offline_main(int argc, char** argv) {
     for (const auto& s : sets) {
       const auto [name, value] = parse_assignment(s);
       agent.set(name, value);
+      // with --load: set again after the state file is loaded (a stored state plus overrides)
+      if (agent.controller().has_parameter(name)) agent.parameter_overrides.emplace_back(name, value);
     }
     std::vector<std::string> events;
     agent.on_event = [&](const std::string& e) {

@@ -39,6 +39,7 @@ LPZ_CONTROLLER_BENCH(dep);
 LPZ_CONTROLLER_BENCH(sine);
 LPZ_CONTROLLER_BENCH(constant);
 LPZ_CONTROLLER_BENCH(babbling);
+LPZ_CONTROLLER_BENCH(experts);
 
 }  // namespace
 

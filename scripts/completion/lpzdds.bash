@@ -105,7 +105,7 @@ _lpzdds_process() {
   esac
   case $prev in
     --agent) COMPREPLY=($(compgen -W "$(_lpzdds_ids)" -- "$cur")); return ;;
-    --controller) COMPREPLY=($(compgen -W "sox sos invertmotornstep dep sine constant babbling" -- "$cur")); return ;;
+    --controller) COMPREPLY=($(compgen -W "sox sos invertmotornstep dep sine constant babbling experts" -- "$cur")); return ;;
     --device | --state) COMPREPLY=($(compgen -f -- "$cur")); compopt -o filenames 2>/dev/null; return ;;
   esac
   COMPREPLY=($(compgen -W "$_lpzdds_common_options $own" -- "$cur"))

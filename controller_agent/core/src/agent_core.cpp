@@ -27,7 +27,10 @@ void AgentCore::init(int robot_sensors, int robot_motors) {
   steps_ = 0;
   resets_ = 0;
   initialised_ = true;
-  if (!initial_state_file.empty()) restore_file(initial_state_file);
+  if (!initial_state_file.empty()) {
+    restore_file(initial_state_file);
+    for (const auto& [name, value] : parameter_overrides) controller_->set(name, value);
+  }
 }
 
 void AgentCore::report(const std::string& message) {
@@ -360,6 +363,7 @@ std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::
   } catch (const std::invalid_argument& e) {
     kind_node.fail(e.what());
   }
+  std::vector<std::pair<std::string, double>> agent_overrides;
   if (auto params = ctrl.find("params")) {
     for (const std::string& key : params->keys()) {
       const lpz::config::Node value = (*params)[key];
@@ -367,6 +371,7 @@ std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::
         value.fail("unknown parameter of controller '" + kind + "'; known: " + parameter_list(*controller));
       try {
         controller->set(key, value.as<double>());
+        agent_overrides.emplace_back(key, value.as<double>());
       } catch (const std::out_of_range&) {
         const ParamDecl* d = nullptr;
         for (const ParamDecl& p : controller->parameters())
@@ -387,6 +392,7 @@ std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::
     cross_motor = make_cross_motor(*k);
   }
   auto agent = std::make_unique<AgentCore>(std::move(controller), read_wiring(entry.find("wiring")), seed);
+  agent->parameter_overrides = std::move(agent_overrides);
   agent->set_cross_motor(std::move(cross_motor));
   if (auto k = entry.find("reward")) {
     if (!agent->controller().supports_reward())

@@ -94,6 +94,10 @@ void Controller::state_generator(const std::string& name, Drand48* rng) {
   entries_.push_back({Entry::Kind::generator, name, rng, false});
 }
 
+void Controller::include_state(const std::string& prefix, Controller& part) {
+  for (const Entry& e : part.entries_) entries_.push_back({e.kind, prefix + e.name, e.ptr, e.logged});
+}
+
 void Controller::check_dimensions(int n_sensors, int n_motors) const {
   if (n_sensors < 1 || n_motors < 1)
     throw std::invalid_argument(std::string(kind()) + ": needs at least one sensor and one motor, got " +

@@ -3,6 +3,7 @@
 
 #include "lpz/ctrl/controller.hpp"
 #include "lpz/ctrl/dep.hpp"
+#include "lpz/ctrl/experts.hpp"
 #include "lpz/ctrl/invertmotornstep.hpp"
 #include "lpz/ctrl/sos.hpp"
 #include "lpz/ctrl/simple.hpp"
@@ -10,7 +11,7 @@
 
 namespace lpz::ctrl {
 
-std::vector<std::string> controller_kinds() { return {"sox", "sos", "invertmotornstep", "dep", "sine", "constant", "babbling"}; }
+std::vector<std::string> controller_kinds() { return {"sox", "sos", "invertmotornstep", "dep", "sine", "constant", "babbling", "experts"}; }
 
 std::unique_ptr<Controller> make_controller(const std::string& kind) {
   if (kind == "sox") return std::make_unique<Sox>();
@@ -20,6 +21,7 @@ std::unique_ptr<Controller> make_controller(const std::string& kind) {
   if (kind == "sine") return std::make_unique<SineController>();
   if (kind == "constant") return std::make_unique<ConstantController>();
   if (kind == "babbling") return std::make_unique<BabblingController>();
+  if (kind == "experts") return std::make_unique<Experts>();
   std::string known;
   for (const auto& k : controller_kinds()) known += (known.empty() ? "" : ", ") + k;
   throw std::invalid_argument("unknown controller kind '" + kind + "'; known kinds: " + known);

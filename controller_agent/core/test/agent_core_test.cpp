@@ -200,7 +200,7 @@ TEST(AgentCore, StoreRestoreContinuesIdenticallyWithNoise) {
 // The shell sends the motors between act() and finish_step(): every kind must give exactly
 // what step() gives, motors and internals, with noise and learning.
 TEST(AgentCore, ActThenFinishStepIsBitIdenticalToStep) {
-  for (const char* kind : {"sox", "sos", "invertmotornstep", "dep", "sine"}) {
+  for (const char* kind : {"sox", "sos", "invertmotornstep", "dep", "sine", "experts"}) {
     const std::string entry = std::string("  - id: a0\n    controller: {kind: ") + kind +
                               "}\n    wiring: {kind: one_to_one, noise: colored, strength: 0.05, tau: 0.1}\n";
     auto a = make_agent_core(agent_entry(entry), 9), b = make_agent_core(agent_entry(entry), 9);
@@ -223,6 +223,39 @@ TEST(AgentCore, ActThenFinishStepIsBitIdenticalToStep) {
     }
     EXPECT_GT(ya.cwiseAbs().maxCoeff(), 0.01) << kind << " moves";
   }
+}
+
+// A stored state plus the configuration's parameters: the parameters win over the file's (a frozen
+// Sox is {state: file, params: {epsC: 0, epsA: 0}}).
+TEST(AgentCore, ConfiguredParametersOverrideTheStateFile) {
+  auto trainer = make_agent_core(agent_entry(kSoxEntry), 3);
+  trainer->init(2, 2);
+  TanhWorld world;
+  Eigen::VectorXd x = x0_2d(), y, next(2);
+  for (int t = 0; t < 300; ++t) {
+    trainer->step(x, y);
+    world.advance(x, y, next);
+    x = next;
+  }
+  const std::string path = ::testing::TempDir() + "agent_override.state";
+  trainer->store_file(path);
+  auto frozen = make_agent_core(agent_entry("  - id: f\n    controller: {kind: sox, state: " + path +
+                                            ", params: {epsC: 0, epsA: 0}}\n"),
+                                1);
+  auto plain = make_agent_core(agent_entry("  - id: p\n    controller: {kind: sox, state: " + path + "}\n"), 1);
+  frozen->init(2, 2);
+  plain->init(2, 2);
+  EXPECT_EQ(frozen->get("epsC"), 0);
+  EXPECT_EQ(frozen->get("epsA"), 0);
+  EXPECT_EQ(plain->get("epsC"), 0.2) << "without params: the file's";
+  const auto& sox = dynamic_cast<const Sox&>(frozen->controller());
+  const Eigen::MatrixXd c0 = sox.C(), a0 = sox.A();
+  for (int t = 0; t < 200; ++t) {
+    frozen->step(x, y);
+    world.advance(x, y, next);
+    x = next;
+  }
+  EXPECT_TRUE(bit_equal(sox.C(), c0) && bit_equal(sox.A(), a0)) << "a frozen Sox learns nothing";
 }
 
 // Sox learns in finish_step(): act() alone leaves the learned state as it was.

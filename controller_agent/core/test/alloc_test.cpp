@@ -91,7 +91,29 @@ TEST_P(NoAllocationGuided, WithCrossMotorTeachingAndReward) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Teachable, NoAllocationGuided,
-                         ::testing::Combine(::testing::Values("sox", "invertmotornstep"), ::testing::Values(2, 5, 16)));
+                         ::testing::Combine(::testing::Values("sox", "invertmotornstep", "experts"), ::testing::Values(2, 5, 16)));
+
+// Competing experts replaying one expert alone (`play`): the primitive's step allocates nothing either.
+TEST(NoAllocation, ExpertsReplayingOneExpert) {
+  AgentCore agent(make_controller("experts"), Wiring(WiringConfig{}), 1);
+  agent.init(5, 5);
+  TanhWorld world;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(5, 0.1), y(5), xn(5), internals(agent.internal_count());
+  auto run = [&](int steps) {
+    for (int t = 0; t < steps; ++t) {
+      agent.step(x, y);
+      agent.internals(internals);
+      world.advance(x, y, xn);
+      x.swap(xn);
+    }
+  };
+  run(60);
+  agent.set("play", 2);
+  run(10);
+  const long before = g_allocations.load();
+  run(200);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
 
 TEST(NoAllocation, TheCounterWorks) {
   const long before = g_allocations.load();

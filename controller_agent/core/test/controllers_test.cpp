@@ -24,7 +24,7 @@ TEST(Factory, KnowsAllKindsAndListsThemOnError) {
     auto c = make_controller(kind);
     EXPECT_EQ(std::string(c->kind()), kind);
   }
-  EXPECT_EQ(controller_kinds().size(), 7u);
+  EXPECT_EQ(controller_kinds().size(), 8u);
   try {
     make_controller("homeokinesis");
     FAIL();

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -84,6 +86,33 @@ TEST(Offline, StoreThenLoadContinuesTheRun) {
     got.erase(got.begin());
     ASSERT_EQ(expected, got) << "row " << i;
   }
+}
+
+// The competing experts in the offline runner: their internals in the CSV, and a stored run replayed
+// with one expert (--load ... --set play=k: the override applies after the state is loaded).
+TEST(Offline, RunsTheExpertsAndReplaysAStoredExpert) {
+  const std::string csv = temp_path("experts.csv"), state = temp_path("experts.state");
+  ASSERT_EQ(run_offline({"--controller", "experts", "--world", "tanh", "--steps", "300", "--csv", csv, "--store",
+                         state, "--set", "experts=3"}),
+            0);
+  const auto lines = read_lines(csv);
+  ASSERT_EQ(lines.size(), 301u);
+  const auto header = split(lines[0]);
+  EXPECT_EQ(header[5], "error[0]");
+  EXPECT_NE(std::find(header.begin(), header.end(), "winner"), header.end());
+  EXPECT_NE(std::find(header.begin(), header.end(), "sox.C[0,1]"), header.end());
+  const std::string play1 = temp_path("play1.csv"), play2 = temp_path("play2.csv"), play0 = temp_path("play0.csv");
+  for (const auto& [path, k] : {std::pair{play1, "1"}, std::pair{play2, "1"}, std::pair{play0, "0"}})
+    ASSERT_EQ(run_offline({"--controller", "experts", "--world", "tanh", "--steps", "50", "--csv", path, "--load",
+                           state, "--set", "experts=3", "--set", std::string("play=") + k}),
+              0);
+  const auto a = read_lines(play1), b = read_lines(play2), c = read_lines(play0);
+  EXPECT_EQ(a, b) << "a replay is deterministic";
+  EXPECT_NE(a, c) << "another expert drives otherwise";
+  const auto first = split(a[1]), last = split(a.back());
+  const auto winner = std::find(header.begin(), header.end(), "wins[0]") - header.begin();
+  EXPECT_EQ(first[static_cast<std::size_t>(winner)], last[static_cast<std::size_t>(winner)])
+      << "no competition while replaying";
 }
 
 TEST(Offline, BadArgumentsFailWithNonZero) {

@@ -9,6 +9,7 @@
 #include <iosfwd>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,10 @@ class AgentCore {
   // optional state file to start from (loaded by init()).
   int internals_interval = 1;
   std::string initial_state_file;
+  // The configuration's parameters, set again after the initial state file is loaded (its
+  // parameters would otherwise replace them): a stored state plus overrides, e.g. a frozen Sox
+  // ({epsC: 0, epsA: 0}) or one expert replayed ({play: 2}).
+  std::vector<std::pair<std::string, double>> parameter_overrides;
 
  private:
   void report(const std::string& message);

@@ -102,6 +102,9 @@ class Controller {
   void state_counter(const std::string& name, std::int64_t* value);
   // Separate generators the controller owns (stored with the state).
   void state_generator(const std::string& name, Drand48* rng);
+  // A controller this one runs inside itself: all of `part`'s state entries become this one's too,
+  // named prefix + name (e.g. "sox.A"), so they are stored, restored, reset and logged with it.
+  void include_state(const std::string& prefix, Controller& part);
 
   // Allocate and initialise the state (n_, m_ are set). Preallocate all workspaces here.
   virtual void on_init(Drand48& rng) = 0;
@@ -138,7 +141,7 @@ class Controller {
   bool initialised_ = false;
 };
 
-// Factory for the kinds: sox, sos, invertmotornstep, dep, sine, constant, babbling.
+// Factory for the kinds: sox, sos, invertmotornstep, dep, sine, constant, babbling, experts.
 // Unknown kind -> std::invalid_argument listing the known kinds.
 std::unique_ptr<Controller> make_controller(const std::string& kind);
 std::vector<std::string> controller_kinds();
