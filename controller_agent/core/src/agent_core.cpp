@@ -29,7 +29,10 @@ void AgentCore::init(int robot_sensors, int robot_motors) {
   steps_ = 0;
   resets_ = 0;
   initialised_ = true;
-  if (!initial_state_file.empty()) restore_file(initial_state_file);
+  if (!initial_state_file.empty()) {
+    restore_file(initial_state_file);
+    for (const auto& [name, value] : parameter_overrides) controller_->set(name, value);
+  }
 }
 
 void AgentCore::report(const std::string& message) {
@@ -351,7 +354,9 @@ std::unique_ptr<CrossMotorTeaching> make_cross_motor(const lpz::config::Node& no
 
 }  // namespace
 
-void apply_controller_params(Controller& controller, const lpz::config::Node& params) {
+std::vector<std::pair<std::string, double>> apply_controller_params(Controller& controller,
+                                                                    const lpz::config::Node& params) {
+  std::vector<std::pair<std::string, double>> applied;
   for (const std::string& key : params.keys()) {
     const lpz::config::Node value = params[key];
     if (!controller.has_parameter(key))
@@ -359,6 +364,7 @@ void apply_controller_params(Controller& controller, const lpz::config::Node& pa
                  "'; known: " + parameter_list(controller));
     try {
       controller.set(key, value.as<double>());
+      applied.emplace_back(key, value.as<double>());
     } catch (const std::out_of_range&) {
       const ParamDecl* d = nullptr;
       for (const ParamDecl& p : controller.parameters())
@@ -371,6 +377,7 @@ void apply_controller_params(Controller& controller, const lpz::config::Node& pa
       value.fail(e.what());
     }
   }
+  return applied;
 }
 
 std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::uint64_t seed) {
@@ -390,7 +397,8 @@ std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::
       kind_node.fail(e.what());
     }
   }
-  if (auto params = ctrl.find("params")) apply_controller_params(*controller, *params);
+  std::vector<std::pair<std::string, double>> agent_overrides;
+  if (auto params = ctrl.find("params")) agent_overrides = apply_controller_params(*controller, *params);
   std::unique_ptr<CrossMotorTeaching> cross_motor;
   if (auto k = ctrl.find("cross_motor")) {
     if (!controller->supports_teaching())
@@ -398,6 +406,7 @@ std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& entry, std::
     cross_motor = make_cross_motor(*k);
   }
   auto agent = std::make_unique<AgentCore>(std::move(controller), read_wiring(entry.find("wiring")), seed);
+  agent->parameter_overrides = std::move(agent_overrides);
   agent->set_cross_motor(std::move(cross_motor));
   if (kind == "qprimitives" && !static_cast<const QPrimitives&>(agent->controller()).has_sensor_reward() &&
       !entry.find("reward"))

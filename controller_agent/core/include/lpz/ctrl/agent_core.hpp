@@ -9,6 +9,7 @@
 #include <iosfwd>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,10 @@ class AgentCore {
   // optional state file to start from (loaded by init()).
   int internals_interval = 1;
   std::string initial_state_file;
+  // The configuration's parameters, set again after the initial state file is loaded (its
+  // parameters would otherwise replace them): a stored state plus overrides, e.g. a frozen Sox
+  // ({epsC: 0, epsA: 0}) or one expert replayed ({play: 2}).
+  std::vector<std::pair<std::string, double>> parameter_overrides;
 
  private:
   void report(const std::string& message);
@@ -123,8 +128,10 @@ class AgentCore {
 // file:line:key and the allowed names/range.
 std::unique_ptr<AgentCore> make_agent_core(const lpz::config::Node& agent_entry, std::uint64_t seed);
 
-// The `params:` mapping of a controller section applied to `controller`; errors as in make_agent_core.
-void apply_controller_params(Controller& controller, const lpz::config::Node& params);
+// The `params:` mapping of a controller section applied to `controller` (returned as set); errors
+// as in make_agent_core.
+std::vector<std::pair<std::string, double>> apply_controller_params(Controller& controller,
+                                                                    const lpz::config::Node& params);
 
 // The `wiring:` of an agent entry alone (absent: one to one, no noise); errors as in make_agent_core.
 Wiring read_wiring(const std::optional<lpz::config::Node>& wiring);

@@ -105,8 +105,12 @@ class Controller {
   void state_counter(const std::string& name, std::int64_t* value);
   // Separate generators the controller owns (stored with the state).
   void state_generator(const std::string& name, Drand48* rng);
-  // A controller this one owns and drives (e.g. a primitive): its whole state is stored inside
-  // this one's, restored with it (all or nothing), reset with it and checked by state_finite().
+  // A part this one is made of (built with it): all of `part`'s state entries become this one's
+  // too, named prefix + name (e.g. "sox.A"), so they are stored, restored, reset and logged with it.
+  void include_state(const std::string& prefix, Controller& part);
+  // A controller of any kind this one owns and drives (e.g. a primitive), with parameters of its
+  // own and not logged: its whole state file is stored inside this one's, restored with it (all
+  // or nothing), reset with it and checked by state_finite().
   void state_child(const std::string& name, Controller* child);
 
   // Allocate and initialise the state (n_, m_ are set). Preallocate all workspaces here.
@@ -148,7 +152,7 @@ class Controller {
   bool initialised_ = false;
 };
 
-// Factory for the kinds: sox, sos, invertmotornstep, dep, sine, constant, babbling.
+// Factory for the kinds: sox, sos, invertmotornstep, dep, sine, constant, babbling, experts.
 // Unknown kind -> std::invalid_argument listing the known kinds.
 std::unique_ptr<Controller> make_controller(const std::string& kind);
 std::vector<std::string> controller_kinds();
