@@ -29,6 +29,7 @@ std::vector<int> sensor_list(const Node& node) {
 struct StateHeader {
   std::string kind;
   int sensors = 0, motors = 0;
+  std::vector<std::pair<std::string, double>> parameters;  // some size the state ("applied at init")
 };
 
 StateHeader read_header(const std::string& text, const Node& where) {
@@ -41,6 +42,16 @@ StateHeader read_header(const std::string& text, const Node& where) {
       kw_sensors != "sensors" || kw_motors != "motors")
     where.fail("'" + where.as<std::string>() + "': expected 'kind', 'sensors' and 'motors' after the first line");
   if (h.sensors < 1 || h.motors < 1) where.fail("'" + where.as<std::string>() + "': no sensors or no motors");
+  std::string kw_parameters;
+  long count = 0;
+  if (!(in >> kw_parameters >> count) || kw_parameters != "parameters" || count < 0)
+    where.fail("'" + where.as<std::string>() + "': expected 'parameters <count>' after the motors");
+  for (long i = 0; i < count; ++i) {
+    std::string name;
+    double value = 0;
+    if (!(in >> name >> value)) where.fail("'" + where.as<std::string>() + "': a parameter line is broken");
+    h.parameters.emplace_back(std::move(name), value);
+  }
   return h;
 }
 
@@ -71,6 +82,15 @@ Primitive read_primitive(const Node& node) {
     (state ? *state : *kind).fail(e.what());
   }
   if (state) {
+    // the stored parameters first: those applied at init size the state that is restored
+    for (const auto& [name, value] : header.parameters) {
+      if (!p.controller->has_parameter(name)) continue;  // restore names it
+      try {
+        p.controller->set(name, value);
+      } catch (const std::exception& e) {
+        state->fail(e.what());
+      }
+    }
     Drand48 unused;  // the stored state replaces whatever init draws
     p.controller->init(header.sensors, header.motors, unused);
     std::istringstream in(text);

@@ -410,3 +410,52 @@ TEST(QPrimitives, ConfigurationErrorsNameFileLineAndKey) {
   auto other = make_agent_core(agent_entry(entry("        - {kind: constant}\n", "      q_state: {sensors: [5], thresholds: [0.5]}\n      q_reward: {speed: [0]}\n")), 1);
   EXPECT_THROW(other->init(2, 2), std::invalid_argument);
 }
+
+// The contract with the competing experts: {state: experts.ctrl, params: {play: k}} is expert k
+// replayed alone, here bit for bit as an Experts restored by hand and set to play k. The stored
+// file has 3 experts (a parameter applied at init): the loader sizes the controller by it.
+TEST(QPrimitives, AStoredExpertsControllerReplaysOneExpert) {
+  TempDir dir;
+  const std::string path = dir.file("experts.ctrl");
+  {
+    AgentCore trainer(make_controller("experts"), Wiring(WiringConfig{}), 3);
+    trainer.set("experts", 3);
+    trainer.init(2, 2);
+    TanhWorld world;
+    Eigen::VectorXd x = test::x0_2d(), y(2), xn(2);
+    for (int t = 0; t < 400; ++t) {
+      trainer.step(x, y);
+      world.advance(x, y, xn);
+      x = xn;
+    }
+    trainer.store_file(path);
+  }
+  auto core = make_agent_core(agent_entry(R"(
+  - id: q
+    controller:
+      kind: qprimitives
+      params: {exploration: 0}
+      primitives: [{state: )" + path + R"(, params: {play: 1}}]
+      q_state: {sensors: [0], thresholds: [0.5]}
+      q_reward: {speed: [0]}
+)"),
+                              1);
+  core->init(2, 2);
+  auto reference = make_controller("experts");
+  reference->set("experts", 3);
+  Drand48 rng;
+  reference->init(2, 2, rng);
+  std::ifstream in(path);
+  reference->restore(in);
+  reference->set("play", 1);
+  TanhWorld world;
+  Eigen::VectorXd x = test::x0_2d(), y(2), y_ref(2), xn(2);
+  for (int t = 0; t < 100; ++t) {
+    core->step(x, y);
+    reference->step(x, y_ref);
+    ASSERT_TRUE(bit_equal(y, y_ref)) << "step " << t;
+    world.advance(x, y, xn);
+    x = xn;
+  }
+  EXPECT_EQ(static_cast<const QPrimitives&>(core->controller()).primitive(0).get("experts"), 3);
+}
