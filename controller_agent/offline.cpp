@@ -108,6 +108,10 @@ int offline_main(int argc, char** argv) {
   app.add_option("--set", sets, "parameter override name=value (repeatable)");
   app.add_option("--load", load_path, "start from this agent/controller state file");
   app.add_option("--store", store_path, "store the agent state here after the run");
+  std::string agent_config, agent_id;
+  app.add_option("--agent-config", agent_config,
+                 "take the controller and wiring from an agent entry of this experiment file (e.g. qprimitives)");
+  app.add_option("--agent", agent_id, "with --agent-config: the entry's id (default: the only one)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -128,7 +132,21 @@ int offline_main(int argc, char** argv) {
     wc.noise = noise > 0 ? lpz::ctrl::parse_noise_kind(noise_kind) : lpz::ctrl::NoiseKind::none;
     wc.strength = noise;
     wc.tau = tau;
-    lpz::ctrl::AgentCore agent(lpz::ctrl::make_controller(controller), lpz::ctrl::Wiring(wc), seed);
+    std::unique_ptr<lpz::ctrl::AgentCore> core;
+    if (agent_config.empty()) {
+      core = std::make_unique<lpz::ctrl::AgentCore>(lpz::ctrl::make_controller(controller), lpz::ctrl::Wiring(wc), seed);
+    } else {
+      const auto file = lpz::config::Node::load_file(agent_config);
+      const auto entries = file["agents"].items();
+      const lpz::config::Node* entry = nullptr;
+      for (const auto& e : entries)
+        if (agent_id.empty() ? entries.size() == 1 : e.get<std::string>("id") == agent_id) entry = &e;
+      if (!entry)
+        throw std::invalid_argument(agent_config + ": " +
+                                    (agent_id.empty() ? "several agents: choose one with --agent" : "no agent '" + agent_id + "'"));
+      core = lpz::ctrl::make_agent_core(*entry, seed);
+    }
+    lpz::ctrl::AgentCore& agent = *core;
     for (const auto& s : sets) {
       const auto [name, value] = parse_assignment(s);
       agent.set(name, value);

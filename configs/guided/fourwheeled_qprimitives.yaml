@@ -55,6 +55,7 @@ agents:
       noise: colored
       strength: 0.05
       tau: 0.1
+    internals_interval: 10 # the table has 144 x K entries: record it every 0.1 s
 
 logger:
   id: log0

@@ -125,3 +125,39 @@ TEST(Offline, BadArgumentsFailWithNonZero) {
   EXPECT_NE(run_offline({"--x0", "0.1,x", "--csv", csv}), 0);
   EXPECT_NE(run_offline({"--steps", "5"}), 0);  // --csv is required
 }
+
+// A controller built from an agent entry of a file: Q-learning over primitives in the tanh world.
+TEST(Offline, RunsAnAgentEntryOfAFile) {
+  const std::string yaml = temp_path("offline_qprimitives.yaml"), csv = temp_path("offline_qprimitives.csv");
+  std::ofstream(yaml) << R"(agents:
+  - id: q0
+    controller:
+      kind: qprimitives
+      params: {interval: 5, exploration: 0.2}
+      primitives: [{kind: sine, params: {period: 20}}, {kind: constant, params: {value: 0.5}}]
+      q_state: {sensors: [0, 1], thresholds: [0.3]}
+      q_reward: {speed: [0, 1]}
+)";
+  ASSERT_EQ(run_offline({"--agent-config", yaml, "--world", "tanh", "--steps", "100", "--csv", csv, "--set",
+                         "eps=0.5"}),
+            0);
+  const auto lines = read_lines(csv);
+  ASSERT_EQ(lines.size(), 101u);
+  const auto header = split(lines[0]);
+  ASSERT_GE(header.size(), 9u);
+  EXPECT_EQ(header[5], "state");
+  EXPECT_EQ(header[6], "action");
+  EXPECT_EQ(header.back(), "Q[3,1]");
+  // the motors are those of the chosen primitive: constant 0.5 whenever action is 1, past the fade
+  // (blend 4, at most interval / 2 = 2.5 steps: 3 steps after each choice)
+  int constant_rows = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = split(lines[i]);
+    if (std::stod(f[6]) == 1 && (i - 1) % 5 >= 3) {
+      EXPECT_EQ(std::stod(f[3]), 0.5) << lines[i];
+      ++constant_rows;
+    }
+  }
+  EXPECT_GT(constant_rows, 5);
+  EXPECT_NE(run_offline({"--agent-config", yaml, "--agent", "other", "--world", "tanh", "--csv", csv}), 0);
+}
