@@ -11,6 +11,10 @@ viewer process. Per N it prints the pose updates drawn per second (25 = every up
 shown), in a second pass with the page drawing every animation frame the most frames per
 second it reaches, and the median cost of one draw (render + wait for the pixels) with the
 rate it allows; the 0-robot row (arena only) is the floor measured in the same run.
+Beside the wall-clock figures, which a loaded machine stretches, it prints the CPU time all
+of Chromium's processes spent per frame (in the fed pass, per frame drawn; in the draw-cost
+pass, per draw): a machine shared with other work slows a frame, but hardly changes how much
+CPU the frame takes.
 
     python3 scripts/bench_page.py [--robots 0,1,10,50] [--seconds 8]
 """
@@ -90,13 +94,14 @@ FEEDER = r"""
 
 class Files(http.server.SimpleHTTPRequestHandler):
     """/ -> viewer/web/index.html, /static/ -> viewer/web/, /three/ -> Debian's three.js (as the viewer maps them)."""
+    web = os.path.join(ROOT, "viewer", "web")  # --web: another copy of the page, e.g. an older commit's
 
     def translate_path(self, path):
         path = path.split("?")[0]
         if path == "/":
-            return os.path.join(ROOT, "viewer", "web", "index.html")
+            return os.path.join(self.web, "index.html")
         if path.startswith("/static/"):
-            return os.path.join(ROOT, "viewer", "web", path[len("/static/"):])
+            return os.path.join(self.web, path[len("/static/"):])
         if path.startswith("/three/"):
             return os.path.join(THREE, path[len("/three/"):])
         return "/nonexistent"
@@ -122,13 +127,34 @@ DRAW_COST = r"""
 """
 
 
+def session_cpu(session):
+    """CPU seconds (user + system) of every live process in the session (the browser and its children)."""
+    total = 0
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                stat = f.read()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()  # from field 3 (state) on
+        if int(fields[3]) == session:
+            total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
+
+
 def measure(port, robots, seconds, continuous, size):
-    browser = cdp.Browser(size[0], size[1])
+    browser = cdp.Browser(size[0], size[1])  # its own session: session id = its pid
     try:
         browser.open(f"http://127.0.0.1:{port}/?nows=1" + ("&continuous=1" if continuous else ""))
         script = FEEDER.replace("ROBOTS, SECONDS", f"{robots}, {seconds}")
+        cpu = session_cpu(browser.proc.pid)
         result = browser.eval(script, timeout=seconds + 60)
+        result["cpu_frame_ms"] = 1000 * (session_cpu(browser.proc.pid) - cpu) / max(1, result["fps"] * seconds)
+        cpu = session_cpu(browser.proc.pid)
         result.update(browser.eval(DRAW_COST, timeout=120))
+        result["cpu_draw_ms"] = 1000 * (session_cpu(browser.proc.pid) - cpu) / 31
         return result
     finally:
         browser.close()
@@ -139,27 +165,35 @@ def main():
     ap.add_argument("--robots", default="0,1,10,50")
     ap.add_argument("--seconds", type=float, default=8)
     ap.add_argument("--window", default="1280x720", help="browser window (the canvas is the window less the side panel)")
+    ap.add_argument("--web", help="the page's folder (default viewer/web; e.g. an older version, "
+                    "from git archive, to compare in the same conditions)")
     args = ap.parse_args()
+    if args.web:
+        Files.web = os.path.abspath(args.web)
     size = [int(v) for v in args.window.split("x")]
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Files)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     port = server.server_address[1]
     counts = [int(n) for n in args.robots.split(",")]
     print(f"page fps in headless Chromium (SwiftShader), window {args.window}, {args.seconds:g} s per row, "
-          f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}")
+          f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}, page {os.path.relpath(Files.web, ROOT)}")
+    print("(frames per second and draw ms: wall clock; cpu/frame, cpu/draw: ms of CPU the browser spent per frame)")
     print(f"{'robots':>6} {'canvas':>9} {'calls':>6} {'fed/s':>6} {'drawn/s':>8} {'of fed':>7} {'max fps':>8} "
-          f"{'draw ms':>8} {'draw fps':>9} {'vs 0 robots':>12}")
-    floor = None
+          f"{'draw ms':>8} {'draw fps':>9} {'vs 0 robots':>12} {'cpu/frame':>10} {'cpu/draw':>9} {'vs 0 robots':>12}")
+    floor = cpu_floor = None
     for n in counts:
         fed = measure(port, n, args.seconds, False, size)
         top = measure(port, n, args.seconds, True, size)
         draw_ms = min(fed["ms"], top["ms"])
+        cpu_draw = min(fed["cpu_draw_ms"], top["cpu_draw_ms"])
         if floor is None:
-            floor = draw_ms
+            floor, cpu_floor = draw_ms, cpu_draw
         print(f"{n:>6} {fed['canvas'][0]:>4}x{fed['canvas'][1]:<4} {fed['calls']:>6} {fed['fed']:>6.1f} {fed['updates']:>8.1f} "
               f"{100 * fed['updates'] / max(fed['fed'], 1e-9):>6.0f}% {top['fps']:>8.1f} {draw_ms:>8.1f} "
-              f"{1000 / draw_ms:>9.1f} {draw_ms / floor:>11.2f}x")
+              f"{1000 / draw_ms:>9.1f} {draw_ms / floor:>11.2f}x {fed['cpu_frame_ms']:>10.1f} {cpu_draw:>9.1f} "
+              f"{cpu_draw / cpu_floor:>11.2f}x")
         sys.stdout.flush()
+    print(f"load {os.getloadavg()[0]:.1f} at the end")
     server.shutdown()
 
 

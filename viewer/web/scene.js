@@ -42,19 +42,23 @@ function lpzMaterial(color) {
   return m;
 }
 
-// A checkered ground like LpzRobots' (1 m squares), drawn on a canvas texture.
-function lpzGroundTexture(color) {
-  var canvas = document.createElement('canvas');
-  canvas.width = canvas.height = 128;
-  var g = canvas.getContext('2d');
-  var base = new THREE.Color(color[0], color[1], color[2]);
-  var dark = base.clone().multiplyScalar(0.82);
-  g.fillStyle = '#' + base.getHexString(); g.fillRect(0, 0, 128, 128);
-  g.fillStyle = '#' + dark.getHexString(); g.fillRect(0, 0, 64, 64); g.fillRect(64, 64, 64, 64);
-  var t = new THREE.CanvasTexture(canvas);
-  t.wrapS = t.wrapT = THREE.RepeatWrapping;
-  t.magFilter = THREE.NearestFilter;
-  return t;
+// A checkered ground like LpzRobots' (1 m squares, the dark ones 0.82 of the colour), computed in
+// the shader: on WebGL drawn by the CPU the lookups of a checkered texture took half of the
+// ground's drawing time. The squares are box-filtered over the pixel's footprint, so far off they blend to grey
+// as a mipmapped texture does instead of flickering. size: the plane's [width, height].
+function lpzCheckeredSurface(color, size) {
+  var m = lpzSurface({color: new THREE.Color(color[0], color[1], color[2]), shininess: 5});
+  m.extensions = {derivatives: true};
+  m.onBeforeCompile = function (shader) {
+    shader.uniforms.lpzGroundSize = {value: new THREE.Vector2(size[0], size[1])};
+    shader.vertexShader = 'uniform vec2 lpzGroundSize;\nvarying vec2 lpzSquare;\n' +
+      shader.vertexShader.replace('#include <begin_vertex>', '#include <begin_vertex>\n  lpzSquare = uv * lpzGroundSize;');
+    shader.fragmentShader = 'varying vec2 lpzSquare;\n' + shader.fragmentShader.replace('#include <map_fragment>', [
+      '  vec2 w = fwidth(lpzSquare) + 1e-4;',
+      '  vec2 wave = 2.0 * (abs(fract((lpzSquare - 0.5 * w) * 0.5) - 0.5) - abs(fract((lpzSquare + 0.5 * w) * 0.5) - 0.5)) / w;',
+      '  diffuseColor.rgb *= mix(0.82, 1.0, 0.5 + 0.5 * wave.x * wave.y);'].join('\n'));
+  };
+  return m;
 }
 
 // Geometries and materials are shared between shapes of the same size and colour (50 robots
@@ -65,19 +69,21 @@ function lpzShared(cache, key, make) {
   return cache[key];
 }
 
-// A capsule along local z in one mesh: the outline of half a capsule turned about its axis.
-function lpzCapsuleGeometry(radius, length, segments) {
+// A capsule along local z in one mesh: the outline of half a capsule turned about its axis
+// (rings: points on each quarter circle of the outline).
+function lpzCapsuleGeometry(radius, length, segments, rings) {
   var outline = [], i, a;
-  for (i = 0; i <= 8; i++) { a = -Math.PI / 2 + (Math.PI / 2) * i / 8; outline.push(new THREE.Vector2(radius * Math.cos(a), -length / 2 + radius * Math.sin(a))); }
-  for (i = 0; i <= 8; i++) { a = (Math.PI / 2) * i / 8; outline.push(new THREE.Vector2(radius * Math.cos(a), length / 2 + radius * Math.sin(a))); }
+  for (i = 0; i <= rings; i++) { a = -Math.PI / 2 + (Math.PI / 2) * i / rings; outline.push(new THREE.Vector2(radius * Math.cos(a), -length / 2 + radius * Math.sin(a))); }
+  for (i = 0; i <= rings; i++) { a = (Math.PI / 2) * i / rings; outline.push(new THREE.Vector2(radius * Math.cos(a), length / 2 + radius * Math.sin(a))); }
   var g = new THREE.LatheBufferGeometry(outline, segments);
   g.rotateX(Math.PI / 2);  // the lathe's axis is y, ours z
   return g;
 }
 
-function lpzShapeGeometry(shape) {
-  var s = shape.size, n = LPZ_QUALITY.high ? 24 : 14;
-  return lpzShared(LPZ_GEOMETRIES, shape.shape + ':' + s.join(','), function () {
+// A shape's geometry with `segments` facets around (round shapes; full detail when omitted).
+function lpzShapeGeometry(shape, segments) {
+  var s = shape.size, n = segments || (LPZ_QUALITY.high ? 24 : 14);
+  return lpzShared(LPZ_GEOMETRIES, shape.shape + ':' + s.join(',') + ':' + n, function () {
     switch (shape.shape) {
       case 'box': return new THREE.BoxBufferGeometry(s[0], s[1], s[2]);
       case 'sphere': return new THREE.SphereBufferGeometry(s[0], n, Math.round(n * 2 / 3));
@@ -86,10 +92,24 @@ function lpzShapeGeometry(shape) {
         cyl.rotateX(Math.PI / 2);  // three's cylinders run along y, ours along local z
         return cyl;
       }
-      case 'capsule': return lpzCapsuleGeometry(s[0], s[1], n);
+      case 'capsule': return lpzCapsuleGeometry(s[0], s[1], n, n >= 14 ? 8 : Math.ceil(n / 2));
       default: return null;
     }
   });
+}
+
+// Round shapes far from the camera get fewer facets: WebGL drawn by the CPU pays per triangle, and
+// a crowd of robots seen at once is a few dozen pixels each. From `radii` shape radii away a level
+// with `segments` facets around is drawn (the shape is then at most 31, 11 pixels in radius on a
+// 720-line view; a robot followed by the camera stays in full detail).
+var LPZ_DETAIL_LEVELS = [{radii: 25, segments: 8}, {radii: 70, segments: 6}];
+function lpzRoundShape(shape, material) {
+  var lod = new THREE.LOD();
+  lod.addLevel(new THREE.Mesh(lpzShapeGeometry(shape), material), 0);
+  LPZ_DETAIL_LEVELS.forEach(function (level) {
+    lod.addLevel(new THREE.Mesh(lpzShapeGeometry(shape, level.segments), material), level.radii * shape.size[0]);
+  });
+  return lod;
 }
 
 // One mesh for a BodyShape, in its body's frame.
@@ -98,18 +118,16 @@ function lpzShapeObject(shape) {
   var c = shape.color || [0.7, 0.7, 0.7, 1];
   if (shape.shape === 'plane') {
     var w = s[0] > 0 ? s[0] : 60, h = s[1] > 0 ? s[1] : 60;
-    var tex = lpzGroundTexture(c);
-    tex.repeat.set(w / 2, h / 2);
-    obj = new THREE.Mesh(new THREE.PlaneBufferGeometry(w, h), lpzSurface({map: tex, shininess: 5}));  // normal +z already
+    obj = new THREE.Mesh(new THREE.PlaneBufferGeometry(w, h), lpzCheckeredSurface(c, [w, h]));  // normal +z already
     obj.receiveShadow = true;
     obj.userData.ground = true;
   } else {
+    var material = lpzShared(LPZ_MATERIALS, c.join(','), function () { return lpzMaterial(c); });
     var geometry = lpzShapeGeometry(shape);
     if (!geometry) {
       console.warn('lpz viewer: shape ' + shape.name + ' has unknown kind ' + shape.shape + '; drawn as a small box');
-      geometry = lpzShapeGeometry({shape: 'box', size: [0.05, 0.05, 0.05]});
-    }
-    obj = new THREE.Mesh(geometry, lpzShared(LPZ_MATERIALS, c.join(','), function () { return lpzMaterial(c); }));
+      obj = new THREE.Mesh(lpzShapeGeometry({shape: 'box', size: [0.05, 0.05, 0.05]}), material);
+    } else obj = shape.shape === 'box' ? new THREE.Mesh(geometry, material) : lpzRoundShape(shape, material);
   }
   obj.position.fromArray(shape.position || [0, 0, 0]);
   obj.quaternion.fromArray(shape.orientation || [0, 0, 0, 1]);
