@@ -11,17 +11,22 @@ viewer process. Per N it prints the pose updates drawn per second (25 = every up
 shown), in a second pass with the page drawing every animation frame the most frames per
 second it reaches, and the median cost of one draw (render + wait for the pixels) with the
 rate it allows; the 0-robot row (arena only) is the floor measured in the same run.
+With --render, video frames as `lpz_log render` makes them: the page in render mode (high
+quality) at each size draws step k (lpzRender) and Chromium takes a PNG screenshot of it, frame
+after frame; the empty arena at the same size is the floor. (Without the replay viewer's seek and
+ffmpeg, which `lpz_log render` adds: a few percent.)
 Beside the wall-clock figures, which a loaded machine stretches, it prints the CPU time all
 of Chromium's processes spent per frame (in the fed pass, per frame drawn; in the draw-cost
 pass, per draw): a machine shared with other work slows a frame, but hardly changes how much
 CPU the frame takes.
 
-    python3 scripts/bench_page.py [--robots 0,1,10,50] [--seconds 8]
+    python3 scripts/bench_page.py [--robots 0,1,10,50] [--seconds 8] [--render 1280x720,640x360]
 """
 
 import argparse
-import functools
+import base64
 import http.server
+import json
 import os
 import sys
 import threading
@@ -33,8 +38,10 @@ import cdp  # noqa: E402
 
 THREE = "/usr/share/javascript/three"
 
-FEEDER = r"""
-(function (robots, seconds) {
+# The bench scene: an arena with N robots; lpzBench.frame(step) feeds the frame of that step
+# (a message turned into JSON text and parsed, as if it came from the viewer's WebSocket).
+SCENE = r"""
+window.lpzBench = (function (robots) {
   var S = 4294967295, Q = [0, Math.SQRT1_2, 0, Math.SQRT1_2];
   function shape(name, kind, size, color, body, pos) {
     return {name: name, shape: kind, size: size, color: color, body: body, position: pos || [0, 0, 0],
@@ -59,13 +66,7 @@ FEEDER = r"""
         rays: [{channel: 2, body: 0, origin: [0.45, 0.1, 0], direction: [0.97, 0.24, 0], range: 1},
                {channel: 3, body: 0, origin: [0.45, -0.1, 0], direction: [0.97, -0.24, 0], range: 1}]}});
   }
-  // the whole arena in view, every robot drawn
-  lpzApp.scene.camera.position.set(0, -10, 8);
-  lpzApp.scene.controls.target.set(0, 0, 0);
-  lpzApp.scene.controls.update();
-  var step = 0;
-  function frame() {
-    step += 4;
+  function frame(step) {
     var t = step * 0.01, bodies = {}, sensors = {};
     ids.forEach(function (id, i) {
       var cx = -3.85 + 1.1 * (i % 8), cy = -3.3 + 1.1 * Math.floor(i / 8), a = t / 2 + i, yaw = a + Math.PI / 2;
@@ -76,8 +77,24 @@ FEEDER = r"""
     });
     lpzApp.handle(JSON.parse(JSON.stringify({type: 'frame', step: step, sim_time: t, bodies: bodies, sensors: sensors})));
   }
+  // the whole arena in view, every robot drawn
+  function overview() {
+    lpzApp.scene.camera.position.set(0, -10, 8);
+    lpzApp.scene.controls.target.set(0, 0, 0);
+    lpzApp.scene.controls.update();
+  }
+  overview();
+  return {frame: frame, overview: overview};
+})(ROBOTS);
+"""
+
+# Live: every 40 ms one frame for all robots, for SECONDS; counts what reached the canvas.
+FEEDER = r"""
+(function (seconds) {
+  var step = 0;
   return new Promise(function (resolve) {
-    var timer = setInterval(frame, 40), start = performance.now(), drawn0 = lpzApp.framesDrawn, updates = 0;
+    var timer = setInterval(function () { step += 4; lpzBench.frame(step); }, 40);
+    var start = performance.now(), drawn0 = lpzApp.framesDrawn, updates = 0;
     // count the distinct frames that reached the canvas
     var origRender = lpzApp.scene.render.bind(lpzApp.scene), shownStep = null;
     lpzApp.scene.render = function (dt) { origRender(dt); if (lpzApp.frame && lpzApp.frame.step !== shownStep) { shownStep = lpzApp.frame.step; updates++; } };
@@ -88,7 +105,7 @@ FEEDER = r"""
                canvas: [lpzApp.scene.canvas.width, lpzApp.scene.canvas.height]});
     }, seconds * 1000);
   });
-})(ROBOTS, SECONDS)
+})(SECONDS)
 """
 
 
@@ -148,9 +165,9 @@ def measure(port, robots, seconds, continuous, size):
     browser = cdp.Browser(size[0], size[1])  # its own session: session id = its pid
     try:
         browser.open(f"http://127.0.0.1:{port}/?nows=1" + ("&continuous=1" if continuous else ""))
-        script = FEEDER.replace("ROBOTS, SECONDS", f"{robots}, {seconds}")
+        browser.eval(SCENE.replace("ROBOTS", str(robots)))
         cpu = session_cpu(browser.proc.pid)
-        result = browser.eval(script, timeout=seconds + 60)
+        result = browser.eval(FEEDER.replace("SECONDS", str(seconds)), timeout=seconds + 60)
         result["cpu_frame_ms"] = 1000 * (session_cpu(browser.proc.pid) - cpu) / max(1, result["fps"] * seconds)
         cpu = session_cpu(browser.proc.pid)
         result.update(browser.eval(DRAW_COST, timeout=120))
@@ -160,11 +177,63 @@ def measure(port, robots, seconds, continuous, size):
         browser.close()
 
 
+def measure_render(port, robots, size, frames):
+    """Video frames drawn and captured one after the other: {fps, draw_ms, capture_ms, cpu_ms, kb}."""
+    width, height = size
+    # the window at least 640x480 (a smaller headless window never finishes a screenshot), the page at the size
+    browser = cdp.Browser(max(width, 640), max(height, 480))
+    try:
+        browser.call("Emulation.setDeviceMetricsOverride",
+                     {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
+        browser.open(f"http://127.0.0.1:{port}/?nows=1&render=1&camera=orbit&fps=25")
+        browser.eval(SCENE.replace("ROBOTS", str(robots)) + "lpzBench.frame(0); 0")
+        browser.eval("Promise.resolve(window.lpzReady).then(function () { lpzBench.overview(); return true; })")
+        opts = json.dumps({"width": width, "height": height})
+        render = "(function (k) { lpzBench.frame(k); return window.lpzRender(k, %s).then(function (r) { return r.step; }); })" % opts
+        draw = capture = 0
+        cpu = session_cpu(browser.proc.pid)
+        start = time.time()
+        for i in range(frames + 1):
+            if i == 1:  # the first frame compiles the shaders: not counted
+                draw = capture = 0
+                cpu = session_cpu(browser.proc.pid)
+                start = time.time()
+            t0 = time.time()
+            browser.eval(render + f"({4 * (i + 1)})")
+            t1 = time.time()
+            image = base64.b64decode(browser.call("Page.captureScreenshot", {"format": "png", "fromSurface": True})["data"])
+            draw += t1 - t0
+            capture += time.time() - t1
+        wall = time.time() - start
+        return {"fps": frames / wall, "draw_ms": 1000 * draw / frames, "capture_ms": 1000 * capture / frames,
+                "cpu_ms": 1000 * (session_cpu(browser.proc.pid) - cpu) / frames, "kb": len(image) / 1024}
+    finally:
+        browser.close()
+
+
+def render_table(port, sizes, counts, frames):
+    print(f"\nvideo frames as lpz_log render makes them (render mode, high quality, PNG screenshots), {frames} frames per row, "
+          f"load {os.getloadavg()[0]:.1f}")
+    print(f"{'size':>9} {'robots':>6} {'frames/s':>9} {'draw ms':>8} {'capture ms':>11} {'cpu/frame':>10} {'vs 0 robots':>12} {'png kB':>7}")
+    for size in sizes:
+        floor = None
+        for n in counts:
+            r = measure_render(port, n, size, frames)
+            if floor is None:
+                floor = r["cpu_ms"]
+            print(f"{size[0]:>4}x{size[1]:<4} {n:>6} {r['fps']:>9.2f} {r['draw_ms']:>8.0f} {r['capture_ms']:>11.0f} "
+                  f"{r['cpu_ms']:>10.0f} {r['cpu_ms'] / floor:>11.2f}x {r['kb']:>7.0f}")
+            sys.stdout.flush()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", default="0,1,10,50")
     ap.add_argument("--seconds", type=float, default=8)
     ap.add_argument("--window", default="1280x720", help="browser window (the canvas is the window less the side panel)")
+    ap.add_argument("--render", default="", help="video sizes to measure as well, e.g. 1280x720,640x360")
+    ap.add_argument("--render-robots", default="0,1", help="robots in the video rows (the first is the floor)")
+    ap.add_argument("--frames", type=int, default=20, help="video frames per row")
     ap.add_argument("--web", help="the page's folder (default viewer/web; e.g. an older version, "
                     "from git archive, to compare in the same conditions)")
     args = ap.parse_args()
@@ -174,7 +243,7 @@ def main():
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Files)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     port = server.server_address[1]
-    counts = [int(n) for n in args.robots.split(",")]
+    counts = [int(n) for n in args.robots.split(",") if n]
     print(f"page fps in headless Chromium (SwiftShader), window {args.window}, {args.seconds:g} s per row, "
           f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}, page {os.path.relpath(Files.web, ROOT)}")
     print("(frames per second and draw ms: wall clock; cpu/frame, cpu/draw: ms of CPU the browser spent per frame)")
@@ -193,6 +262,9 @@ def main():
               f"{1000 / draw_ms:>9.1f} {draw_ms / floor:>11.2f}x {fed['cpu_frame_ms']:>10.1f} {cpu_draw:>9.1f} "
               f"{cpu_draw / cpu_floor:>11.2f}x")
         sys.stdout.flush()
+    if args.render:
+        sizes = [[int(v) for v in text.split("x")] for text in args.render.split(",")]
+        render_table(port, sizes, [int(n) for n in args.render_robots.split(",")], args.frames)
     print(f"load {os.getloadavg()[0]:.1f} at the end")
     server.shutdown()
 
