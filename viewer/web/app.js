@@ -18,6 +18,7 @@ var LPZ_KEYS = [
   ['h / ?', 'this help'],
 ];
 var LPZ_SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4, 8, 16];
+var LPZ_PANEL_INTERVAL_MS = 100;
 
 class LpzApp {
   constructor() {
@@ -521,8 +522,13 @@ class LpzApp {
       this.fps.count++;
       if (this.frame && this.frame.step !== this.fps.drawnStep) { this.fps.drawnStep = this.frame.step; this.fps.updates++; }
     }
-    var self = this;
-    Object.keys(this.panels).forEach(function (id) { self.panels[id].draw(); });
+    // Plots and matrices redraw at most 10 times a second (guilogger's pace): each redraw makes the
+    // browser paint and composite the side panel again, work a page drawn by the CPU needs for the 3D view.
+    if (!(now - this.panelsDrawn < LPZ_PANEL_INTERVAL_MS)) {
+      this.panelsDrawn = now;
+      var self = this;
+      Object.keys(this.panels).forEach(function (id) { self.panels[id].draw(); });
+    }
     if (now - this.fps.since >= 1000) {
       var secs = (now - this.fps.since) / 1000;
       this.fps.value = this.fps.count / secs;

@@ -108,8 +108,10 @@ class LpzMatrixView {
       }
     }
     // the colour scale: -max .. 0 .. +max
-    var bx = W - barW + 6, bh = H - 20;
-    for (var k = 0; k < bh; k++) { g.fillStyle = lpzHeatColor(scale * (1 - 2 * k / bh), scale); g.fillRect(bx, 10 + k, 12, 1); }
+    var bx = W - barW + 6, bh = H - 20, bar = g.createLinearGradient(0, 10, 0, 10 + bh);  // one fill, not a rectangle per pixel row
+    for (var k = 0; k <= 8; k++) bar.addColorStop(k / 8, lpzHeatColor(scale * (1 - 2 * k / 8), scale));
+    g.fillStyle = bar;
+    g.fillRect(bx, 10, 12, bh);
     g.fillStyle = '#333'; g.textAlign = 'left';
     g.fillText('+' + scale.toPrecision(2), bx + 15, 12);
     g.fillText('0', bx + 15, 10 + bh / 2);
