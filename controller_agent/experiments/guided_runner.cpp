@@ -8,8 +8,13 @@
 // coordination: mean over neighbouring joints of the best |correlation| of their angles at a lag of
 // 0..max_lag steps (either direction), second half of the run; first_moving_s: end of the first
 // window whose travel speed reaches --moving (-1: never); asymmetry: mean |x_0 - x_1| of the first
-// two sensors (the TwoWheeled's wheel speeds), second half.
-// Variants drop parts of the agents' configuration: --without cross_motor, --without reward.
+// two sensors (the TwoWheeled's wheel speeds), second half. Then, also over the second half:
+// late_forward (forward speed), yaw_rate (the main body's turning rate about the vertical, signed,
+// rad/s), abs_yaw (its mean magnitude), motor_freq (zero crossings of the motor values per second / 2,
+// mean over the motors, Hz), motor_amp (mean |y|).
+// Variants drop parts of the agents' configuration: --without cross_motor, --without reward; --set
+// and --state change the controller entry (a stored state plus parameter overrides, e.g. one of the
+// competing experts replayed: --state run.state --set play=2); --store writes the agent state at the end.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -51,7 +56,8 @@ int main(int argc, char** argv) {
   std::string path;
   std::uint64_t seed = 1;
   long steps = 0;
-  std::vector<std::string> without;
+  std::vector<std::string> without, sets;
+  std::string state_in, state_out;
   int max_lag = 20;
   double moving = 0.05;
   app.add_option("config", path, "experiment file (sim section with one robot, agents with one agent)")->required();
@@ -59,6 +65,9 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "control steps (default: the experiment's)");
   app.add_option("--without", without, "drop these keys of the agent entry: cross_motor, reward")
       ->check(CLI::IsMember({"cross_motor", "reward"}));
+  app.add_option("--set", sets, "controller parameter name=value (repeatable; applied after --state)");
+  app.add_option("--state", state_in, "start the controller from this stored state file");
+  app.add_option("--store", state_out, "write the agent state (controller, generator, wiring) here at the end");
   app.add_option("--max-lag", max_lag, "coordination: largest lag between neighbouring joints (steps)");
   app.add_option("--moving", moving, "speed [m/s] that counts as moving (for first_moving_s, 5 s windows)");
   CLI11_PARSE(app, argc, argv);
@@ -69,6 +78,12 @@ int main(int argc, char** argv) {
       if (key == "cross_motor") entry["controller"].remove("cross_motor");
       if (key == "reward") entry.remove("reward");
     }
+    for (const std::string& assignment : sets) {
+      const auto eq = assignment.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--set expects name=value, got '" + assignment + "'");
+      entry["controller"]["params"][assignment.substr(0, eq)] = assignment.substr(eq + 1);
+    }
+    if (!state_in.empty()) entry["controller"]["state"] = state_in;
     const lpz::config::Node doc(root, path, "");
     if (steps <= 0) steps = doc["experiment"].get<long long>("steps");
     auto worlds = lpz::sim::build_worlds(doc["sim"], seed);
@@ -103,7 +118,9 @@ int main(int argc, char** argv) {
     std::array<double, 2> window_start = centre();
     double travel_sum = 0, late_travel_sum = 0, forward_sum = 0, reward_sum = 0, first_moving = -1;
     long windows = 0, late_windows = 0;
-    double asymmetry_sum = 0;
+    double asymmetry_sum = 0, late_forward_sum = 0, yaw_sum = 0, abs_yaw_sum = 0, amp_sum = 0;
+    long crossings = 0;
+    Eigen::VectorXd y_last = Eigen::VectorXd::Zero(m);
     for (long t = 0; t < steps; ++t) {
       world.sensors(robot, x.data(), static_cast<std::size_t>(n));
       agent->step(x, y);
@@ -127,7 +144,15 @@ int main(int argc, char** argv) {
       if (t >= steps / 2) {
         for (int i = 0; i < n; ++i) joints[static_cast<std::size_t>(i)].push_back(x(i));
         if (n >= 2) asymmetry_sum += std::abs(x(0) - x(1));
+        late_forward_sum += lpz::ctrl::pose_reward(forward, pose);
+        yaw_sum += s.angular_velocity[2];
+        abs_yaw_sum += std::abs(s.angular_velocity[2]);
+        for (int i = 0; i < m; ++i) {
+          amp_sum += std::abs(y(i)) / m;
+          if (t > steps / 2 && (y(i) > 0) != (y_last(i) > 0)) ++crossings;
+        }
       }
+      y_last = y;
     }
     // coordination: neighbouring joints related by a lag, in either direction, second half
     double coordination = 0;
@@ -137,9 +162,13 @@ int main(int argc, char** argv) {
       coordination += std::max(best_lagged_correlation(a, b, max_lag), best_lagged_correlation(b, a, max_lag));
     }
     coordination /= std::max(1, n - 1);
-    std::printf("%llu %.6f %.6f %.6f %.6f %.2f %.6f %.6f\n", static_cast<unsigned long long>(seed),
-                travel_sum / std::max(1L, windows), late_travel_sum / std::max(1L, late_windows), forward_sum / steps,
-                coordination, first_moving, reward_sum / steps, asymmetry_sum / static_cast<double>(steps - steps / 2));
+    const double late = static_cast<double>(steps - steps / 2);
+    std::printf("%llu %.6f %.6f %.6f %.6f %.2f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n",
+                static_cast<unsigned long long>(seed), travel_sum / std::max(1L, windows),
+                late_travel_sum / std::max(1L, late_windows), forward_sum / steps, coordination, first_moving,
+                reward_sum / steps, asymmetry_sum / late, late_forward_sum / late, yaw_sum / late, abs_yaw_sum / late,
+                crossings / (2.0 * m * late * dt), amp_sum / late);
+    if (!state_out.empty()) agent->store_file(state_out);
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "lpz_guided_runner: " << e.what() << "\n";

@@ -165,7 +165,8 @@ TEST(Experts, CompetitionAndLearningStepAgainstAHandComputation) {
     return n;
   };
   const double tau1 = 20, tau2 = 200, drift = 0.001 / 1000;
-  double E1[2], E2[2], Emin[2], rate[2] = {1, 1};
+  double E1[2], E2[2], Emin[2] = {0, 0}, rate[2] = {1, 1};
+  bool won[2] = {false, false};
   for (int s = 0; s < 2; ++s) {  // the first step starts the averages, the second uses them
     const int t = Experts::kLearnFrom + s;
     const Net before[2] = {net(0), net(1)};
@@ -178,17 +179,18 @@ TEST(Experts, CompetitionAndLearningStepAgainstAHandComputation) {
       o[k][0] = n.b2[0] + n.w2[0] * a[k];
       o[k][1] = n.b2[1] + n.w2[1] * a[k];
       e[k] = (target[0] - o[k][0]) * (target[0] - o[k][0]) + (target[1] - o[k][1]) * (target[1] - o[k][1]);
-      if (s == 0) E1[k] = E2[k] = Emin[k] = e[k];
+      if (s == 0) E1[k] = E2[k] = e[k];
       E1[k] = E1[k] * (1 - 1 / tau1) + e[k] * (1 / tau1);
       E2[k] = E2[k] * (1 - 1 / tau2) + e[k] * (1 / tau2);
-      M[k] = E1[k] * (1 + std::sqrt(5 * std::max(0.0, E1[k] - Emin[k])));
+      M[k] = won[k] ? E1[k] * (1 + std::sqrt(5 * std::max(0.0, E1[k] - Emin[k]))) : E1[k];
     }
     const int w = M[1] < M[0] ? 1 : 0, l = 1 - w;
     EXPECT_EQ(c.winner(), w) << "step " << t;
     EXPECT_DOUBLE_EQ(c.errors()(0), E1[0]);
     EXPECT_DOUBLE_EQ(c.errors()(1), E1[1]);
     EXPECT_DOUBLE_EQ(c.penalised()(w), M[w]);
-    Emin[w] = std::min(Emin[w], E2[w]);
+    Emin[w] = won[w] ? std::min(Emin[w], E2[w]) : E2[w];
+    won[w] = true;
     for (int k = 0; k < 2; ++k) {
       // winner rank 0: eps rate_w; loser rank 1: eps rate_l exp(-lambda)
       const double eps = 0.2 * rate[k] * std::exp(-1.5 * (k == w ? 0 : 1));
