@@ -46,6 +46,13 @@ KEPT_SHARE = 0.02      # an expert is kept if it won at least this share of the 
 REPLAY_STEPS = 4000    # 40 s alone; the measures are over the second half
 SPEED_CLASS = 0.2      # m/s: |forward speed| below this is "in place"
 TURN_CLASS = 0.5       # rad/s: |turning rate| below this is "straight"
+# The competition's parts left out, everything else equal (same seeds): how many primitives remain.
+EXPERTS_VARIANTS = [
+    ("winner takes most, penalty 5", []),
+    ("no penalty", ["--set", "penalty=0"]),
+    ("all learn alike (lambda 0)", ["--set", "lambda=0"]),
+    ("winner takes all (lambda 50)", ["--set", "lambda=50"]),
+]
 
 
 def seeds_from(text):
@@ -80,14 +87,13 @@ def behaviour_class(r):
     return f"{motion}, {turn}"
 
 
-def repertoire(runner, seeds, steps, folder):
-    """Trains Sox + experts per seed, replays every kept expert alone; returns rows per seed."""
+def repertoire(runner, seeds, steps, folder, extra=(), baseline=True):
+    """Trains Sox + experts per seed, replays every expert alone; returns rows per seed."""
     results = {}
     for seed in seeds:
         trained = os.path.join(folder, f"experts_{seed}.state")
         untrained = os.path.join(folder, f"untrained_{seed}.state")
-        sox = run(runner, EXPERTS_CONFIG, seed, ["--store", trained], steps)
-        run(runner, EXPERTS_CONFIG, seed, ["--store", untrained, "--set", "epsExpert=0"], steps)
+        sox = run(runner, EXPERTS_CONFIG, seed, ["--store", trained] + list(extra), steps)
         wins = state_vector(trained, "wins")
         total = sum(wins)
         kept = [k for k, w in enumerate(wins) if w >= KEPT_SHARE * total]
@@ -96,10 +102,27 @@ def repertoire(runner, seeds, steps, folder):
             r = run(runner, EXPERTS_CONFIG, seed, ["--state", trained, "--set", f"play={k}"], REPLAY_STEPS)
             r.update(expert=k, share=wins[k] / total, kept=k in kept, cls=behaviour_class(r))
             replays.append(r)
-        baseline = [run(runner, EXPERTS_CONFIG, seed, ["--state", untrained, "--set", f"play={k}"], REPLAY_STEPS)
-                    for k in range(len(wins))]
-        results[seed] = {"sox": sox, "replays": replays, "baseline": baseline}
+        untrained_replays = []
+        if baseline:
+            run(runner, EXPERTS_CONFIG, seed, ["--store", untrained, "--set", "epsExpert=0"], steps)
+            untrained_replays = [run(runner, EXPERTS_CONFIG, seed, ["--state", untrained, "--set", f"play={k}"],
+                                     REPLAY_STEPS) for k in range(len(wins))]
+        results[seed] = {"sox": sox, "replays": replays, "baseline": untrained_replays}
     return results
+
+
+def distinct(res):
+    return len({r["cls"] for r in res["replays"] if r["kept"]})
+
+
+def print_variants(variants):
+    print("\n| variant | kept (of K) | distinct primitives | per seed (distinct) |")
+    print("|---|---|---|---|")
+    for label, results in variants:
+        seeds = sorted(results)
+        kept = [float(sum(r["kept"] for r in results[s]["replays"])) for s in seeds]
+        counts = [float(distinct(results[s])) for s in seeds]
+        print(f"| {label} | {summary(kept)} | {summary(counts)} | {' '.join(str(int(c)) for c in counts)} |")
 
 
 def print_repertoire(results):
@@ -127,6 +150,17 @@ def print_repertoire(results):
     classes = {r["cls"] for s in seeds for r in results[s]["replays"] if r["kept"]}
     print(f"\ndistinct primitives per seed: {summary([float(c) for c in counts])} (min {min(counts)}, max {max(counts)}); "
           f"classes seen over all seeds: {len(classes)} of 9")
+
+
+def plot_variants(ax, variants):
+    data = [[distinct(results[s]) for s in sorted(results)] for _, results in variants]
+    ax.boxplot(data)
+    for i, d in enumerate(data):
+        ax.plot([i + 1] * len(d), d, "o", alpha=0.5)
+    ax.set_xticks(range(1, len(variants) + 1), [label.replace(" (", "\n(").replace(", ", ",\n") for label, _ in variants],
+                  fontsize=7)
+    ax.set_ylabel("distinct primitives kept")
+    ax.set_title("experts: the competition's parts left out")
 
 
 def plot_repertoire(ax, results):
@@ -164,11 +198,15 @@ def main():
         sys.exit(f"{runner} not found: build it with the target lpz_guided_runner")
     seeds = seeds_from(args.seeds)
     results = {}
-    experts = None
+    experts = expert_variants = None
     if not args.only or args.only == "experts":
+        expert_variants = []
         with tempfile.TemporaryDirectory() as folder:
-            experts = repertoire(runner, seeds, args.steps, folder)
+            for i, (label, extra) in enumerate(EXPERTS_VARIANTS):
+                expert_variants.append((label, repertoire(runner, seeds, args.steps, folder, extra, baseline=i == 0)))
+        experts = expert_variants[0][1]
         print_repertoire(experts)
+        print_variants(expert_variants)
     for name, config, variants, shown in EXPERIMENTS:
         if args.only and name != args.only:
             continue
@@ -193,10 +231,11 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         names = sorted({k[0] for k in results}, key=[e[0] for e in EXPERIMENTS].index)
-        panels = len(names) + (1 if experts else 0)
+        panels = len(names) + (2 if experts else 0)
         fig, axes = plt.subplots(1, panels, figsize=(5 * panels, 4), squeeze=False)
         if experts:
-            plot_repertoire(axes[0][-1], experts)
+            plot_repertoire(axes[0][-2], experts)
+            plot_variants(axes[0][-1], expert_variants)
         for ax, name in zip(axes[0], names):
             exp = next(e for e in EXPERIMENTS if e[0] == name)
             col = exp[3][0]
