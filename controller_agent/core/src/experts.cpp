@@ -215,21 +215,23 @@ void Experts::compete_and_learn() {
     err_now_(k) = e;
   }
   if (averages_started_ == 0) {
-    err_avg_ = err_now_;
-    err_long_ = err_now_;
+    // pessimistic start, as the reference: a best error is only taken once the long average came down
+    err_avg_ = err_now_ * 20;
+    err_long_ = err_now_ * 20;
+    err_min_ = err_long_;
     averages_started_ = 1;
   }
   for (int k = 0; k < k_count; ++k) {
     err_avg_(k) = err_avg_(k) * (1 - 1 / tau_short_) + err_now_(k) * (1 / tau_short_);
     err_long_(k) = err_long_(k) * (1 - 1 / tau_long_) + err_now_(k) * (1 / tau_long_);
     // an expert that never won has no best error yet: nothing to be sub-optimal to
-    err_pen_(k) = wins_(k) > 0 ? penalised_error(err_avg_(k), err_min_(k), penalty_) : err_avg_(k);
+    err_pen_(k) = penalised_error(err_avg_(k), err_min_(k), penalty_);
   }
   rank_experts(err_pen_, order_, rank_);
   const int w = order_(0);
   winner_ = w;
   winner_error_ = err_avg_(w);
-  err_min_(w) = wins_(w) > 0 ? std::min(err_min_(w), err_long_(w)) : err_long_(w);
+  err_min_(w) = std::min(err_min_(w), err_long_(w));
   wins_(w) += 1;
 
   // Winner takes most: gradient step on 1/2 |target - output|^2, rate eps * rate_k * exp(-lambda rank_k).

@@ -136,7 +136,8 @@ TEST(Experts, InitDrawsTheWeightsExpertByExpertRowMajor) {
   EXPECT_TRUE(c.b2().isZero());
 }
 
-// One competition and learning step computed by hand for n = m = 1, K = 2, H = 1.
+// One competition and learning step computed by hand for n = m = 1, K = 2, H = 1: the first (which
+// starts the averages), the next, and a later one where the penalty is active.
 TEST(Experts, CompetitionAndLearningStepAgainstAHandComputation) {
   Experts c;
   c.set("experts", 2);
@@ -165,39 +166,44 @@ TEST(Experts, CompetitionAndLearningStepAgainstAHandComputation) {
     return n;
   };
   const double tau1 = 20, tau2 = 200, drift = 0.001 / 1000;
-  double E1[2], E2[2], Emin[2] = {0, 0}, rate[2] = {1, 1};
-  bool won[2] = {false, false};
-  for (int s = 0; s < 2; ++s) {  // the first step starts the averages, the second uses them
-    const int t = Experts::kLearnFrom + s;
+  // Step t by hand from the state before it; returns whether the penalty changed an error.
+  auto check_step = [&](int t, bool first) {
     const Net before[2] = {net(0), net(1)};
+    double E1[2], E2[2], Emin[2], rate[2];
+    for (int k = 0; k < 2; ++k)
+      E1[k] = c.errors()(k), E2[k] = c.long_errors()(k), Emin[k] = c.min_errors()(k), rate[k] = c.rate_factors()(k);
+    const double wins_before = c.wins().sum();
     step(t);
     const double u[3] = {x[t - 1], x[t - 2], y[t - 2]}, target[2] = {x[t], y[t - 1]};
     double a[2], o[2][2], e[2], M[2];
+    bool penalised = false;
     for (int k = 0; k < 2; ++k) {
       const Net& n = before[k];
       a[k] = std::tanh(n.b1 + n.w1[0] * u[0] + n.w1[1] * u[1] + n.w1[2] * u[2]);
       o[k][0] = n.b2[0] + n.w2[0] * a[k];
       o[k][1] = n.b2[1] + n.w2[1] * a[k];
       e[k] = (target[0] - o[k][0]) * (target[0] - o[k][0]) + (target[1] - o[k][1]) * (target[1] - o[k][1]);
-      if (s == 0) E1[k] = E2[k] = e[k];
+      if (first) E1[k] = E2[k] = Emin[k] = e[k] * 20;  // the averages start at 20 times the first error
       E1[k] = E1[k] * (1 - 1 / tau1) + e[k] * (1 / tau1);
       E2[k] = E2[k] * (1 - 1 / tau2) + e[k] * (1 / tau2);
-      M[k] = won[k] ? E1[k] * (1 + std::sqrt(5 * std::max(0.0, E1[k] - Emin[k]))) : E1[k];
+      M[k] = E1[k] * (1 + std::sqrt(5 * std::max(0.0, E1[k] - Emin[k])));
+      penalised = penalised || M[k] != E1[k];
     }
     const int w = M[1] < M[0] ? 1 : 0, l = 1 - w;
     EXPECT_EQ(c.winner(), w) << "step " << t;
     EXPECT_DOUBLE_EQ(c.errors()(0), E1[0]);
     EXPECT_DOUBLE_EQ(c.errors()(1), E1[1]);
-    EXPECT_DOUBLE_EQ(c.penalised()(w), M[w]);
-    Emin[w] = won[w] ? std::min(Emin[w], E2[w]) : E2[w];
-    won[w] = true;
+    EXPECT_DOUBLE_EQ(c.long_errors()(1), E2[1]);
+    EXPECT_DOUBLE_EQ(c.penalised()(0), M[0]);
+    EXPECT_DOUBLE_EQ(c.penalised()(1), M[1]);
+    Emin[w] = std::min(Emin[w], E2[w]);
     for (int k = 0; k < 2; ++k) {
       // winner rank 0: eps rate_w; loser rank 1: eps rate_l exp(-lambda)
       const double eps = 0.2 * rate[k] * std::exp(-1.5 * (k == w ? 0 : 1));
       const Net& n = before[k];
       const double d0 = target[0] - o[k][0], d1 = target[1] - o[k][1];
       const double dh = (n.w2[0] * d0 + n.w2[1] * d1) * (1 - a[k] * a[k]);
-      EXPECT_DOUBLE_EQ(c.W2()(2 * k, 0), n.w2[0] + eps * d0 * a[k]) << "k " << k;
+      EXPECT_DOUBLE_EQ(c.W2()(2 * k, 0), n.w2[0] + eps * d0 * a[k]) << "step " << t << " k " << k;
       EXPECT_DOUBLE_EQ(c.W2()(2 * k + 1, 0), n.w2[1] + eps * d1 * a[k]);
       EXPECT_DOUBLE_EQ(c.b2()(2 * k + 1), n.b2[1] + eps * d1);
       for (int j = 0; j < 3; ++j) EXPECT_DOUBLE_EQ(c.W1()(k, j), n.w1[j] + eps * dh * u[j]) << "k " << k << " j " << j;
@@ -211,8 +217,16 @@ TEST(Experts, CompetitionAndLearningStepAgainstAHandComputation) {
     EXPECT_EQ(c.rate_factors()(l), rate[l]);
     EXPECT_DOUBLE_EQ(c.min_errors()(0), Emin[0]);
     EXPECT_DOUBLE_EQ(c.min_errors()(1), Emin[1]);
-  }
-  EXPECT_EQ(c.wins().sum(), 2);
+    EXPECT_EQ(c.wins().sum(), wins_before + 1);
+    return penalised;
+  };
+  check_step(Experts::kLearnFrom, true);
+  check_step(Experts::kLearnFrom + 1, false);
+  // On: until an expert is worse than its best, then that step by hand with the penalty at work.
+  int t = Experts::kLearnFrom + 2;
+  for (; t < 5000 && !(c.errors().array() > c.min_errors().array() + 1e-3).any(); ++t) step(t);
+  ASSERT_LT(t, 5000) << "no expert ever got worse than its best";
+  EXPECT_TRUE(check_step(t, false)) << "the penalty changed no error";
 }
 
 TEST(Experts, TheWinnerLearnsMostTheOthersByRank) {
