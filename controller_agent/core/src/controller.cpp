@@ -368,7 +368,23 @@ void Controller::restore(std::istream& in) {
     }
   }
   r.expect("end");
-  for (const auto& [name, value] : params) set(name, value);  // range-checked
+  // Every parameter checked before anything is applied, so that a bad value changes nothing.
+  for (const auto& [name, value] : params) {
+    const ParamDecl& d = decl(name);
+    if (!(value >= d.min_value && value <= d.max_value)) {
+      std::ostringstream msg;
+      msg << std::setprecision(17) << "parameter '" << name << "' = " << value << " is out of range; allowed "
+          << format_range(d);
+      r.fail(msg.str());
+    }
+    if (d.integer && value != std::floor(value)) r.fail("parameter '" + name + "' takes whole numbers only");
+    try {
+      check_restored_parameter(name, value);
+    } catch (const std::exception& e) {
+      r.fail(e.what());
+    }
+  }
+  for (const auto& [name, value] : params) set(name, value);
   std::size_t mi = 0, si = 0, ci = 0, gi = 0;
   for (const Entry& e : entries_) {
     switch (e.kind) {

@@ -94,6 +94,10 @@ void Experts::on_parameter_set(const std::string& name) {
   }
 }
 
+void Experts::check_restored_parameter(const std::string& name, double value) const {
+  if (name == "play") check_play(value, k_);
+}
+
 void Experts::on_init(Drand48& rng) {
   check_play(play_, static_cast<int>(experts_));
   sox_.init(n_, m_, rng);  // draws nothing

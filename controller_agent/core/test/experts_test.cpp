@@ -307,6 +307,23 @@ TEST(Experts, StoreRestoreRoundTripsTheExperts) {
   std::istringstream again(file);
   EXPECT_THROW(other.restore(again), std::runtime_error);
   EXPECT_EQ(stored(other), before);
+  // A file whose `play` names no expert, or with a value out of its range: refused as a bad file
+  // (std::runtime_error naming the parameter) before anything is applied.
+  for (const auto& [name, value] : {std::pair{"play", "3"}, std::pair{"epsExpert", "7"}, std::pair{"epsC", "99"}}) {
+    std::string bad = file;  // the parameter's line "name value" replaced
+    const auto at = bad.find(std::string("\n") + name + " ") + 1;
+    ASSERT_NE(at, 0u) << name;
+    bad.replace(at, bad.find('\n', at) - at, std::string(name) + " " + value);
+    const std::string b_before = stored(b);
+    std::istringstream in_bad(bad);
+    try {
+      b.restore(in_bad);
+      ADD_FAILURE() << "accepted " << name << " " << value;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + name + "'"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(stored(b), b_before) << name;
+  }
 }
 
 TEST(ExpertsPlay, ReplaysOneExpertBitIdenticallyAndLearnsNothing) {

@@ -116,6 +116,9 @@ class Controller {
   virtual void on_parameter_set(const std::string& /*name*/) {}
   // Smallest dimensions the kind supports (Sox etc. need n, m >= 1).
   virtual void check_dimensions(int n_sensors, int n_motors) const;
+  // restore() asks before it applies anything: throw if this (in-range) value cannot be used with
+  // the current state (e.g. an expert index beyond the experts the controller has).
+  virtual void check_restored_parameter(const std::string& /*name*/, double /*value*/) const {}
 
   // Parameter values by name as doubles, rounded for integer parameters.
   int as_int(double value) const { return static_cast<int>(value); }

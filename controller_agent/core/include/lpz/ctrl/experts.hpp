@@ -71,6 +71,7 @@ class Experts final : public Controller {
   void on_act(const Eigen::VectorXd& x, Eigen::VectorXd& y) override;
   void on_finish_step() override;
   void on_parameter_set(const std::string& name) override;
+  void check_restored_parameter(const std::string& name, double value) const override;
 
  private:
   int playing() const { return static_cast<int>(play_); }
