@@ -32,7 +32,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIGS = {"manoeuvres": "configs/guided/fourwheeled_qprimitives.yaml",
            "experts": "configs/guided/fourwheeled_qexperts.yaml"}
 COLUMNS = ["seed", "travel", "late_travel", "forward", "coordination", "first_moving", "reward", "asymmetry",
-           "collisions", "contact"]
+           "late_forward", "yaw_rate", "abs_yaw", "motor_freq", "motor_amp", "collisions", "contact"]
 SHOWN = ["collisions", "contact", "forward", "travel"]
 
 # (label, primitive set, runner options)

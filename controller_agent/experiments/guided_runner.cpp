@@ -8,13 +8,18 @@
 // coordination: mean over neighbouring joints of the best |correlation| of their angles at a lag of
 // 0..max_lag steps (either direction), second half of the run; first_moving_s: end of the first
 // window whose travel speed reaches --moving (-1: never); asymmetry: mean |x_0 - x_1| of the first
-// two sensors (the TwoWheeled's wheel speeds), second half.
-// collisions_per_min: contacts of the robot with walls and obstacles that begin after at least
-// --gap seconds without one, per minute, from --measure-from on; contact_fraction: the share of
-// those steps in contact.
-// Variants drop parts of the agents' configuration: --without cross_motor, --without reward;
-// --controller '{kind: sox}' replaces the controller section; --set name=value sets a parameter at
-// the start, --then name=value at --measure-from; --store FILE keeps the agent's state at the end.
+// two sensors (the TwoWheeled's wheel speeds), second half. Then, also over the second half:
+// late_forward (forward speed), yaw_rate (the main body's turning rate about the vertical, signed,
+// rad/s), abs_yaw (its mean magnitude), motor_freq (zero crossings of the motor values per second / 2,
+// mean over the motors, Hz), motor_amp (mean |y|).
+// Variants drop parts of the agents' configuration: --without cross_motor, --without reward; --set
+// and --state change the controller entry (a stored state plus parameter overrides, e.g. one of the
+// competing experts replayed: --state run.state --set play=2); --store writes the agent state at the end.
+// Then: collisions_per_min, contacts of the robot with walls and obstacles that begin after at
+// least --gap seconds without one, per minute, from --measure-from on; contact_fraction, the share
+// of those steps in contact. --controller '{kind: sox}' replaces the controller section (before
+// --set and --state apply), --then name=value sets an agent parameter at --measure-from, --trace
+// FILE writes the position, contacts, sensors, motors and scalar internals as CSV.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -67,7 +72,8 @@ int main(int argc, char** argv) {
   std::string path;
   std::uint64_t seed = 1;
   long steps = 0;
-  std::vector<std::string> without;
+  std::vector<std::string> without, sets;
+  std::string state_in, state_out;
   int max_lag = 20;
   double moving = 0.05;
   app.add_option("config", path, "experiment file (sim section with one robot, agents with one agent)")->required();
@@ -75,18 +81,19 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "control steps (default: the experiment's)");
   app.add_option("--without", without, "drop these keys of the agent entry: cross_motor, reward")
       ->check(CLI::IsMember({"cross_motor", "reward"}));
+  app.add_option("--set", sets, "controller parameter name=value (repeatable; applied after --state)");
+  app.add_option("--state", state_in, "start the controller from this stored state file");
+  app.add_option("--store", state_out, "write the agent state (controller, generator, wiring) here at the end");
   app.add_option("--max-lag", max_lag, "coordination: largest lag between neighbouring joints (steps)");
   app.add_option("--moving", moving, "speed [m/s] that counts as moving (for first_moving_s, 5 s windows)");
-  std::string controller_yaml, store_path;
-  std::vector<std::string> sets, thens;
+  std::string controller_yaml;
+  std::vector<std::string> thens;
   long measure_from = 0;
   double gap = 0.5;
   app.add_option("--controller", controller_yaml, "replace the agent's controller section, e.g. '{kind: sox}'");
-  app.add_option("--set", sets, "set an agent parameter at the start: name=value (repeatable)");
   app.add_option("--then", thens, "set an agent parameter at --measure-from: name=value (repeatable)");
   app.add_option("--measure-from", measure_from, "first step of the collision measure (default 0)");
   app.add_option("--gap", gap, "seconds without contact before a contact counts as a new collision");
-  app.add_option("--store", store_path, "store the agent's state here after the run");
   std::string trace_path;
   long trace_every = 10;
   app.add_option("--trace", trace_path, "write t, position, contacts, sensors, motors as CSV every --trace-every steps");
@@ -100,6 +107,12 @@ int main(int argc, char** argv) {
       if (key == "reward") entry.remove("reward");
     }
     if (!controller_yaml.empty()) entry["controller"] = YAML::Load(controller_yaml);
+    for (const std::string& assignment : sets) {
+      const auto eq = assignment.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--set expects name=value, got '" + assignment + "'");
+      entry["controller"]["params"][assignment.substr(0, eq)] = assignment.substr(eq + 1);
+    }
+    if (!state_in.empty()) entry["controller"]["state"] = state_in;
     const lpz::config::Node doc(root, path, "");
     if (steps <= 0) steps = doc["experiment"].get<long long>("steps");
     auto worlds = lpz::sim::build_worlds(doc["sim"], seed);
@@ -110,10 +123,6 @@ int main(int argc, char** argv) {
     const auto& info = world.robot_info(robot);
     const int n = static_cast<int>(info.sensor_names.size()), m = static_cast<int>(info.motor_names.size());
     agent->init(n, m);
-    for (const std::string& a : sets) {
-      const auto [name, value] = assignment(a);
-      agent->set(name, value);
-    }
 
     const double dt = world.params().step_size * world.params().control_interval;
     const long window = std::max(1L, static_cast<long>(std::lround(5.0 / dt)));
@@ -138,7 +147,6 @@ int main(int argc, char** argv) {
     std::array<double, 2> window_start = centre();
     double travel_sum = 0, late_travel_sum = 0, forward_sum = 0, reward_sum = 0, first_moving = -1;
     long windows = 0, late_windows = 0;
-    double asymmetry_sum = 0;
     long collisions = 0, contact_steps = 0, measured = 0;
     long last_contact = -1000000000L;
     const long gap_steps = std::lround(gap / dt);
@@ -159,6 +167,9 @@ int main(int argc, char** argv) {
       std::fprintf(trace, "\n");
     }
     Eigen::VectorXd internals;
+    double asymmetry_sum = 0, late_forward_sum = 0, yaw_sum = 0, abs_yaw_sum = 0, amp_sum = 0;
+    long crossings = 0;
+    Eigen::VectorXd y_last = Eigen::VectorXd::Zero(m);
     for (long t = 0; t < steps; ++t) {
       if (t == measure_from)
         for (const std::string& a : thens) {
@@ -205,7 +216,15 @@ int main(int argc, char** argv) {
       if (t >= steps / 2) {
         for (int i = 0; i < n; ++i) joints[static_cast<std::size_t>(i)].push_back(x(i));
         if (n >= 2) asymmetry_sum += std::abs(x(0) - x(1));
+        late_forward_sum += lpz::ctrl::pose_reward(forward, pose);
+        yaw_sum += s.angular_velocity[2];
+        abs_yaw_sum += std::abs(s.angular_velocity[2]);
+        for (int i = 0; i < m; ++i) {
+          amp_sum += std::abs(y(i)) / m;
+          if (t > steps / 2 && (y(i) > 0) != (y_last(i) > 0)) ++crossings;
+        }
       }
+      y_last = y;
     }
     // coordination: neighbouring joints related by a lag, in either direction, second half
     double coordination = 0;
@@ -215,14 +234,17 @@ int main(int argc, char** argv) {
       coordination += std::max(best_lagged_correlation(a, b, max_lag), best_lagged_correlation(b, a, max_lag));
     }
     coordination /= std::max(1, n - 1);
+    const double late = static_cast<double>(steps - steps / 2);
     const double minutes = static_cast<double>(measured) * dt / 60;
-    std::printf("%llu %.6f %.6f %.6f %.6f %.2f %.6f %.6f %.6f %.6f\n", static_cast<unsigned long long>(seed),
-                travel_sum / std::max(1L, windows), late_travel_sum / std::max(1L, late_windows), forward_sum / steps,
-                coordination, first_moving, reward_sum / steps, asymmetry_sum / static_cast<double>(steps - steps / 2),
+    std::printf("%llu %.6f %.6f %.6f %.6f %.2f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n",
+                static_cast<unsigned long long>(seed), travel_sum / std::max(1L, windows),
+                late_travel_sum / std::max(1L, late_windows), forward_sum / steps, coordination, first_moving,
+                reward_sum / steps, asymmetry_sum / late, late_forward_sum / late, yaw_sum / late, abs_yaw_sum / late,
+                crossings / (2.0 * m * late * dt), amp_sum / late,
                 minutes > 0 ? static_cast<double>(collisions) / minutes : 0.0,
                 static_cast<double>(contact_steps) / static_cast<double>(std::max(1L, measured)));
     if (trace) std::fclose(trace);
-    if (!store_path.empty()) agent->store_file(store_path);
+    if (!state_out.empty()) agent->store_file(state_out);
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "lpz_guided_runner: " << e.what() << "\n";

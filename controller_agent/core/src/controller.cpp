@@ -413,11 +413,21 @@ void Controller::read_state(std::istream& in, Parsed& p) const {
     }
   }
   r.expect("end");
-  // the values must pass the range checks before anything is applied
+  // Every parameter checked before anything is applied, so that a bad value changes nothing.
   for (const auto& [name, value] : p.params) {
     const ParamDecl& d = decl(name);
-    if (!(value >= d.min_value && value <= d.max_value) || (d.integer && value != std::floor(value)))
-      r.fail("parameter '" + name + "' = " + std::to_string(value) + " is outside its range " + format_range(d));
+    if (!(value >= d.min_value && value <= d.max_value)) {
+      std::ostringstream msg;
+      msg << std::setprecision(17) << "parameter '" << name << "' = " << value << " is out of range; allowed "
+          << format_range(d);
+      r.fail(msg.str());
+    }
+    if (d.integer && value != std::floor(value)) r.fail("parameter '" + name + "' takes whole numbers only");
+    try {
+      check_restored_parameter(name, value);
+    } catch (const std::exception& e) {
+      r.fail(e.what());
+    }
   }
 }
 
