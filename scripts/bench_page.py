@@ -37,6 +37,7 @@ sys.path.insert(0, os.path.join(ROOT, "tests"))
 import cdp  # noqa: E402
 
 THREE = "/usr/share/javascript/three"
+EXTRA_FLAGS = []  # --chromium-flag
 
 # The bench scene: an arena with N robots; lpzBench.frame(step) feeds the frame of that step
 # (a message turned into JSON text and parsed, as if it came from the viewer's WebSocket).
@@ -162,7 +163,7 @@ def session_cpu(session):
 
 
 def measure(port, robots, seconds, continuous, size):
-    browser = cdp.Browser(size[0], size[1])  # its own session: session id = its pid
+    browser = cdp.Browser(size[0], size[1], extra_flags=EXTRA_FLAGS)  # its own session: session id = its pid
     try:
         browser.open(f"http://127.0.0.1:{port}/?nows=1" + ("&continuous=1" if continuous else ""))
         browser.eval(SCENE.replace("ROBOTS", str(robots)))
@@ -181,7 +182,7 @@ def measure_render(port, robots, size, frames):
     """Video frames drawn and captured one after the other: {fps, draw_ms, capture_ms, cpu_ms, kb}."""
     width, height = size
     # the window at least 640x480 (a smaller headless window never finishes a screenshot), the page at the size
-    browser = cdp.Browser(max(width, 640), max(height, 480))
+    browser = cdp.Browser(max(width, 640), max(height, 480), extra_flags=EXTRA_FLAGS)
     try:
         browser.call("Emulation.setDeviceMetricsOverride",
                      {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
@@ -189,7 +190,8 @@ def measure_render(port, robots, size, frames):
         browser.eval(SCENE.replace("ROBOTS", str(robots)) + "lpzBench.frame(0); 0")
         browser.eval("Promise.resolve(window.lpzReady).then(function () { lpzBench.overview(); return true; })")
         opts = json.dumps({"width": width, "height": height})
-        render = "(function (k) { lpzBench.frame(k); return window.lpzRender(k, %s).then(function (r) { return r.step; }); })" % opts
+        render = ("(function (k) { lpzBench.frame(k); "
+                  "return window.lpzRender(k, %s).then(function (r) { return r.step; }); })" % opts)
         draw = capture = 0
         cpu = session_cpu(browser.proc.pid)
         start = time.time()
@@ -201,7 +203,8 @@ def measure_render(port, robots, size, frames):
             t0 = time.time()
             browser.eval(render + f"({4 * (i + 1)})")
             t1 = time.time()
-            image = base64.b64decode(browser.call("Page.captureScreenshot", {"format": "png", "fromSurface": True})["data"])
+            shot = browser.call("Page.captureScreenshot", {"format": "png", "fromSurface": True})
+            image = base64.b64decode(shot["data"])
             draw += t1 - t0
             capture += time.time() - t1
         wall = time.time() - start
@@ -212,9 +215,10 @@ def measure_render(port, robots, size, frames):
 
 
 def render_table(port, sizes, counts, frames):
-    print(f"\nvideo frames as lpz_log render makes them (render mode, high quality, PNG screenshots), {frames} frames per row, "
-          f"load {os.getloadavg()[0]:.1f}")
-    print(f"{'size':>9} {'robots':>6} {'frames/s':>9} {'draw ms':>8} {'capture ms':>11} {'cpu/frame':>10} {'vs 0 robots':>12} {'png kB':>7}")
+    print(f"\nvideo frames as lpz_log render makes them (render mode, high quality, PNG screenshots), "
+          f"{frames} frames per row, load {os.getloadavg()[0]:.1f}")
+    print(f"{'size':>9} {'robots':>6} {'frames/s':>9} {'draw ms':>8} {'capture ms':>11} {'cpu/frame':>10} "
+          f"{'vs 0 robots':>12} {'png kB':>7}")
     for size in sizes:
         floor = None
         for n in counts:
@@ -234,9 +238,11 @@ def main():
     ap.add_argument("--render", default="", help="video sizes to measure as well, e.g. 1280x720,640x360")
     ap.add_argument("--render-robots", default="0,1", help="robots in the video rows (the first is the floor)")
     ap.add_argument("--frames", type=int, default=20, help="video frames per row")
+    ap.add_argument("--chromium-flag", action="append", default=[], help="one more Chromium flag (repeatable)")
     ap.add_argument("--web", help="the page's folder (default viewer/web; e.g. an older version, "
                     "from git archive, to compare in the same conditions)")
     args = ap.parse_args()
+    EXTRA_FLAGS.extend(args.chromium_flag)
     if args.web:
         Files.web = os.path.abspath(args.web)
     size = [int(v) for v in args.window.split("x")]
@@ -245,7 +251,8 @@ def main():
     port = server.server_address[1]
     counts = [int(n) for n in args.robots.split(",") if n]
     print(f"page fps in headless Chromium (SwiftShader), window {args.window}, {args.seconds:g} s per row, "
-          f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}, page {os.path.relpath(Files.web, ROOT)}")
+          f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}, page {os.path.relpath(Files.web, ROOT)}"
+          + (f", flags {' '.join(EXTRA_FLAGS)}" if EXTRA_FLAGS else ""))
     print("(frames per second and draw ms: wall clock; cpu/frame, cpu/draw: ms of CPU the browser spent per frame)")
     print(f"{'robots':>6} {'canvas':>9} {'calls':>6} {'fed/s':>6} {'drawn/s':>8} {'of fed':>7} {'max fps':>8} "
           f"{'draw ms':>8} {'draw fps':>9} {'vs 0 robots':>12} {'cpu/frame':>10} {'cpu/draw':>9} {'vs 0 robots':>12}")
