@@ -102,9 +102,9 @@ function lpzShapeGeometry(shape, segments) {
 
 // Round shapes far from the camera get fewer facets: WebGL drawn by the CPU pays per triangle, and
 // a crowd of robots seen at once is a few dozen pixels each. From `radii` shape radii away a level
-// with `segments` facets around is drawn (the shape is then at most 31, 11 pixels in radius on a
+// with `segments` facets around is drawn (the shape is then at most 22, 11 pixels in radius on a
 // 720-line view; a robot followed by the camera stays in full detail).
-var LPZ_DETAIL_LEVELS = [{radii: 25, segments: 8}, {radii: 70, segments: 6}];
+var LPZ_DETAIL_LEVELS = [{radii: 35, segments: 8}, {radii: 70, segments: 6}];
 function lpzRoundShape(shape, material) {
   var lod = new THREE.LOD();
   lod.addLevel(new THREE.Mesh(lpzShapeGeometry(shape), material), 0);
