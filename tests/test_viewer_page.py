@@ -222,9 +222,16 @@ class LivePage(unittest.TestCase):
 
     def test_follow_camera_stays_near_the_robot(self):
         self.page.eval(f"lpz.camera('follow', '{self.robot}')")
-        time.sleep(2.5)
-        r = self.page.eval(f"(function(){{var s=lpz.state(); return [s.camera.position, s.robots['{self.robot}'].bodies[0].position];}})()")
-        distance = sum((a - b) ** 2 for a, b in zip(r[0], r[1])) ** 0.5
+        # The camera closes in over the frames the page draws (its smoothing advances at most 0.25 s per frame),
+        # so on a loaded machine it takes longer than 2-3 s of wall time: wait for it, up to 20 s.
+        where = f"(function(){{var s=lpz.state(); return [s.camera.position, s.robots['{self.robot}'].bodies[0].position];}})()"
+        deadline = time.time() + 20
+        while True:
+            r = self.page.eval(where)
+            distance = sum((a - b) ** 2 for a, b in zip(r[0], r[1])) ** 0.5
+            if distance < 6.0 or time.time() > deadline:
+                break
+            time.sleep(0.25)
         self.assertLess(distance, 6.0)
         self.page.eval("lpz.camera('orbit')")
 
