@@ -56,7 +56,8 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
       events_(participant.create_reader<Event>(topic::kEvents, qos::events(), signal_)),
       changes_(participant.create_reader<ParameterChange>(topic::kParameterChanges, qos::events(), signal_)),
       parameters_(participant.create_reader<ParameterState>(topic::kParameters, qos::description(), signal_)),
-      drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description(), signal_)),
+      // Every drive change, not only the newest: a detach and an attach taken in one wake-up are two spans.
+      drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description().keep_last(64), signal_)),
       robot_scenes_(participant.create_reader<RobotGeometry>(topic::kRobotGeometry, qos::description(), signal_)),
       world_scenes_(participant.create_reader<WorldGeometry>(topic::kWorldGeometry, qos::description(), signal_)),
       progress_writer_(participant.create_writer<RecordProgress>(topic::kRecordProgress, qos::status())),

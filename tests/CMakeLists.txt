@@ -84,6 +84,7 @@ set_tests_properties(sweep_slurm_array sweep_slurm_failures sweep_slurm_cancel_r
 lpz_process_test(viewer_page_live test_viewer_page.LivePage TIMEOUT 300)
 lpz_process_test(viewer_page_drive test_viewer_page.LiveDrive TIMEOUT 120)
 lpz_process_test(viewer_page_replay test_viewer_page.ReplayPage TIMEOUT 300)
+lpz_process_test(viewer_page_replay_drive test_viewer_page.ReplayDrive TIMEOUT 200)
 lpz_process_test(viewer_page_drawing test_viewer_page.PageDrawing TIMEOUT 300)
 lpz_process_test(viewer_page_reconnect test_viewer_page.Reconnect TIMEOUT 120)
 lpz_process_test(viewer_page_render test_viewer_page.Render TIMEOUT 400)

@@ -7,6 +7,7 @@ What the page draws, plots and shows is compared with what the logger recorded."
 import copy
 import json
 import os
+import re
 import sqlite3
 import subprocess
 import time
@@ -262,6 +263,50 @@ class LiveDrive(lpztest.ProcessTest):
         self.assertIn("nimm2", lost)
         self.start("agent2", agent_argv)
         page.wait_for(f"{drive} === 'nimm2 \u2190 sox0'", timeout=30, what="nimm2 driven again")
+        self.assertEqual(page.errors(), [])
+
+
+def wait_for_output(proc, pattern, timeout):
+    """The first match of `pattern` in proc's output (AssertionError after timeout)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        m = re.search(pattern, proc.output())
+        if m:
+            return m
+        time.sleep(0.05)
+    raise AssertionError(f"'{pattern}' not seen within {timeout} s in:\n{proc.output()[-3000:]}")
+
+
+@unittest.skipUnless(os.access(VIEWER, os.X_OK), "the viewer is not built")
+class ReplayDrive(lpztest.ProcessTest):
+    """A replay's HUD names who drove the robot at the step shown: a recording with a hot swap."""
+
+    def test_hud_names_the_driver_before_and_after_a_hot_swap(self):
+        self.browsers = []
+        self.addCleanup(lambda: [b.close() for b in self.browsers])
+        cfg, path = twowheeled_config(self.tmp, 1500, 4.0)
+        robot, db = cfg["sim"]["robots"][0]["id"], cfg["logger"]["database"]
+        agent = [AGENT, "--config", path, "--agent", cfg["agents"][0]["id"]]
+        logger = self.start("logger", [LOGGER, "--config", path])
+        first = self.start("first", agent + ["--id", "first"])
+        sim = self.start("sim", [SIM, "--config", path])
+        wait_for_output(sim, r"running in lockstep", 30)
+        time.sleep(0.5)
+        second = self.start("second", agent + ["--id", "second", "--take-over"])
+        swap = int(wait_for_output(sim, rf"agent second took {robot} over from first at step (\d+)", 30).group(1))
+        for p in (sim, first, second, logger):
+            self.assertEqual(p.wait(120), 0, p.output()[-3000:])
+        self.assertGreater(swap, 10)
+        self.assertLess(swap, 1490)
+
+        start_viewer(self, self.tmp, "viewer", ["--replay", db], PORT)
+        page = open_page(self, self.tmp, f"http://127.0.0.1:{PORT}/")
+        drive = "lpz.state().hud.drive.join('|')"
+        for step, driver in ((swap - 10, "first"), (swap, "second"), (1400, "second"), (swap - 1, "first")):
+            self.assertEqual(page.eval(f"lpz.seek({step})")["step"], step)
+            shown = page.wait_for(f"{drive} === '{robot} \u2190 {driver}' && {drive}", timeout=10,
+                                  what=f"step {step}: {robot} driven by {driver} in the HUD")
+            self.assertEqual(shown, f"{robot} \u2190 {driver}")
         self.assertEqual(page.errors(), [])
 
 

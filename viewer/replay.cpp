@@ -2,12 +2,14 @@
 #include "replay.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <numeric>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 
 #include "lpz/log/reader.hpp"
+#include "lpz/log/store.hpp"
 
 namespace lpz::viewer {
 
@@ -132,6 +134,22 @@ Recording Recording::load(const std::string& path, int64_t run_id) {
   for (const auto& c : reader.parameter_changes(run.id))
     rec.parameters_[c.owner].changes.push_back({c.step, c.name, c.new_value});
   for (const auto& e : reader.events(run.id)) rec.events_.push_back({e.source, e.step, e.sim_time, e.kind, e.text});
+  // The logger records each change of a robot's driver as an event of the robot: kDriverEvent (text: the
+  // agent, "" when set free) or kDriverDiedEvent (the driver died; text: that agent).
+  for (const auto& e : rec.events_) {
+    const bool died = e.kind == log::kDriverDiedEvent;
+    if (e.kind != log::kDriverEvent && !died) continue;
+    DriveStatus d;
+    d.robot_id = e.source_id;
+    d.agent_id = died ? "" : e.text;
+    d.state = died ? DriveState::lost : e.text.empty() ? DriveState::free : DriveState::driven;
+    d.step = e.step;
+    for (const auto& r : rec.robots_)
+      if (r.robot_id == d.robot_id) d.sim_id = r.sim_id;
+    rec.drives_[d.robot_id].push_back(std::move(d));
+  }
+  for (auto& [robot, changes] : rec.drives_)
+    std::stable_sort(changes.begin(), changes.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
 
   const bool has_poses = std::any_of(rec.streams_.begin(), rec.streams_.end(), [](const auto& s) {
     return (s.source.rfind("pose:", 0) == 0 || s.source.rfind("bodies:", 0) == 0) && !s.steps.empty();
@@ -157,6 +175,16 @@ std::vector<ParameterState> Recording::parameters_at(uint64_t step) const {
         if (p.name == change.name) p.value = change.value;
     }
     out.push_back(std::move(state));
+  }
+  return out;
+}
+
+std::vector<DriveStatus> Recording::drives_at(uint64_t step) const {
+  std::vector<DriveStatus> out;
+  for (const auto& [robot, changes] : drives_) {
+    const auto after = std::upper_bound(changes.begin(), changes.end(), step,
+                                        [](uint64_t k, const DriveStatus& d) { return k < d.step; });
+    if (after != changes.begin()) out.push_back(*std::prev(after));
   }
   return out;
 }
@@ -244,6 +272,13 @@ void Player::show(uint64_t step) {
     if (!same) model_.set_parameters(parameters[i]);
   }
   shown_parameters_ = std::move(parameters);
+  auto drives = recording_.drives_at(step);
+  const bool same_drives = std::equal(drives.begin(), drives.end(), shown_drives_.begin(), shown_drives_.end(),
+                                      [](const DriveStatus& a, const DriveStatus& b) {
+                                        return a.robot_id == b.robot_id && a.agent_id == b.agent_id && a.state == b.state;
+                                      });
+  if (!same_drives || !shown_once_) model_.set_drives(drives);
+  shown_drives_ = std::move(drives);
   model_.set_clock(step, static_cast<double>(step) * recording_.step_size());
   step_ = step;
   shown_once_ = true;

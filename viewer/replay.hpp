@@ -46,6 +46,10 @@ class Recording {
   // The parameters of every owner as they were at `step`.
   std::vector<ParameterState> parameters_at(uint64_t step) const;
   const std::vector<Event>& events() const { return events_; }
+  // Who drove each robot at `step` (free, driven by an agent, lost), from the
+  // logger's record of every drive change; robots whose first change comes
+  // later are left out (not known yet).
+  std::vector<DriveStatus> drives_at(uint64_t step) const;
 
   // Announces robots, streams and parameters to `model` (once, at start).
   void describe(SceneModel& model) const;
@@ -69,6 +73,7 @@ class Recording {
   std::vector<RobotGeometry> robot_geometries_;
   std::vector<WorldGeometry> world_geometries_;
   std::map<std::string, ParameterHistory> parameters_;
+  std::map<std::string, std::vector<DriveStatus>> drives_;  // robot -> its drive changes, in step order
   std::vector<Event> events_;
   std::vector<std::string> warnings_;
 };
@@ -105,6 +110,7 @@ class Player {
   Clock::time_point anchor_time_;
   std::vector<long> shown_;  // per stream: the frame index in the model
   std::vector<ParameterState> shown_parameters_;
+  std::vector<DriveStatus> shown_drives_;
   bool shown_once_ = false;
 };
 

@@ -188,6 +188,13 @@ void SceneModel::set_drive(const DriveStatus& drive) {
   status_changed();
 }
 
+void SceneModel::set_drives(const std::vector<DriveStatus>& drives) {
+  std::lock_guard lock(mutex_);
+  drives_.clear();
+  for (const auto& d : drives) drives_[d.robot_id] = d;
+  status_changed();
+}
+
 void SceneModel::set_node(const NodeStatus& node) {
   std::lock_guard lock(mutex_);
   auto& known = nodes_[node.node_id];

@@ -58,6 +58,8 @@ class SceneModel {
   void set_motors(const MotorFrame& frame);
   void set_internals(const InternalsFrame& frame);
   void set_drive(const DriveStatus& drive);
+  // Every robot's drive state at once; robots not listed have none (replay: as at the step shown).
+  void set_drives(const std::vector<DriveStatus>& drives);
   void set_node(const NodeStatus& node);
   void set_parameters(const ParameterState& state);
   void add_event(const Event& event);

@@ -17,7 +17,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // A recording of robot r0 (2 sensors, 2 motors, a pose every 2nd step) and agent sox0.
-std::string write_recording(const std::string& name, bool with_poses, uint64_t steps = 100) {
+// With `drives`, the logger's record of who drove r0: free at step 0, agent first from step 0, a hot swap
+// to second at step 40, second lost (killed) at 70, third from 85.
+std::string write_recording(const std::string& name, bool with_poses, uint64_t steps = 100, bool drives = false) {
   const auto path = (fs::temp_directory_path() / (name + std::to_string(::getpid()) + ".sqlite")).string();
   fs::remove(path);
   auto store = log::Store::open(path);
@@ -46,6 +48,13 @@ std::string write_recording(const std::string& name, bool with_poses, uint64_t s
       store.add_parameter_change(run, "sox0", k, t, "epsC", 0.1, 0.3, "test");
       store.add_event(run, "sim0", k, t, "note", "half way");
     }
+  }
+  if (drives) {
+    store.add_event(run, "r0", 0, 0.0, log::kDriverEvent, "");
+    store.add_event(run, "r0", 0, 0.0, log::kDriverEvent, "first");
+    store.add_event(run, "r0", 40, 0.4, log::kDriverEvent, "second");
+    store.add_event(run, "r0", 70, 0.7, log::kDriverDiedEvent, "second");
+    store.add_event(run, "r0", 85, 0.85, log::kDriverEvent, "third");
   }
   store.end_run(run, "2026-01-01T00:00:01Z", "{}");
   return path;
@@ -149,6 +158,55 @@ TEST(Replay, ARecordingWithoutPosesSaysSoAndStillReplaysValues) {
   auto sub = model.subscribe("p", "sensors:r0", "x[*]");
   auto values = json::parse(*model.values_since(sub));
   EXPECT_EQ(values["step"], 30);
+  fs::remove(path);
+}
+
+// The drive list of the status message, as "robot<-agent(state)" texts.
+std::vector<std::string> drives_shown(const SceneModel& model) {
+  uint64_t cursor = 0;
+  std::vector<std::string> out;
+  const auto status = json::parse(*model.status_since(cursor, true));
+  for (const auto& d : status["drive"])
+    out.push_back(d["robot"].get<std::string>() + "<-" + d["agent"].get<std::string>() + "(" +
+                  d["state"].get<std::string>() + ")");
+  return out;
+}
+
+TEST(Replay, TheHudShowsWhoDroveEachRobotAtTheStepShown) {
+  const auto path = write_recording("replay_drive", true, 100, true);
+  const auto rec = Recording::load(path);
+  SceneModel model;
+  rec.describe(model);
+  Player player(rec, model);
+  using V = std::vector<std::string>;
+  EXPECT_EQ(drives_shown(model), V{"r0<-first(driven)"}) << "step 0: the last change of step 0";
+  const auto now = Player::Clock::now();
+  player.seek(39, now);
+  EXPECT_EQ(drives_shown(model), V{"r0<-first(driven)"});
+  player.seek(40, now);
+  EXPECT_EQ(drives_shown(model), V{"r0<-second(driven)"}) << "the hot swap's step";
+  player.seek(75, now);
+  EXPECT_EQ(drives_shown(model), V{"r0<-(lost)"}) << "the driver died at step 70";
+  player.seek(99, now);
+  EXPECT_EQ(drives_shown(model), V{"r0<-third(driven)"});
+  player.seek(60, now);  // backwards
+  EXPECT_EQ(drives_shown(model), V{"r0<-second(driven)"});
+  ASSERT_EQ(rec.drives_at(84).size(), 1u);
+  EXPECT_EQ(rec.drives_at(84)[0].state, DriveState::lost);
+  EXPECT_EQ(rec.drives_at(84)[0].step, 70u) << "since the step of the change";
+  EXPECT_EQ(rec.drives_at(84)[0].sim_id, "sim0") << "from the stored configuration";
+  fs::remove(path);
+}
+
+TEST(Replay, ARecordingWithoutDriveChangesListsNoDriver) {
+  const auto path = write_recording("replay_nodrive", true);
+  const auto rec = Recording::load(path);
+  SceneModel model;
+  rec.describe(model);
+  Player player(rec, model);
+  player.seek(50, Player::Clock::now());
+  EXPECT_TRUE(drives_shown(model).empty()) << "nothing is made up";
+  EXPECT_TRUE(rec.drives_at(99).empty());
   fs::remove(path);
 }
 
