@@ -33,7 +33,7 @@ struct LoggerService::Stream {
   // Motor frames carry no time: they get the time of the sensor frame of the
   // same step (recent ones kept here), so a run recorded twice is identical.
   std::map<uint64_t, double> sensor_times;
-  std::optional<uint64_t> last_step;  // newest step taken (sensors and motors), for RecordProgress
+  std::optional<uint64_t> last_step;  // newest step taken, for RecordProgress
   Clock::time_point last_taken{};     // when a frame was last taken
 };
 
@@ -271,17 +271,29 @@ std::size_t LoggerService::record() {
       s->pose.take(s->pose_buf);
       if (!s->pose_buf.empty() && s->source < 0)
         s->source = store_.add_source(run_, "pose", s->name, RobotPose::channel_names(), {0, s->robot});
-      for (const auto& f : s->pose_buf) store_.append(s->source, f.step, f.sim_time, f.values());
+      for (const auto& f : s->pose_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.values());
+        s->last_step = std::max(s->last_step.value_or(0), f.step);
+      }
+      if (!s->pose_buf.empty()) s->last_taken = Clock::now();
       n += s->pose_buf.size();
     } else if (s->bodies) {
       s->bodies_buf.clear();
       s->bodies.take(s->bodies_buf);
-      for (const auto& f : s->bodies_buf) store_.append(s->source, f.step, f.sim_time, f.poses);
+      for (const auto& f : s->bodies_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.poses);
+        s->last_step = std::max(s->last_step.value_or(0), f.step);
+      }
+      if (!s->bodies_buf.empty()) s->last_taken = Clock::now();
       n += s->bodies_buf.size();
     } else if (s->internals) {
       s->internals_buf.clear();
       s->internals.take(s->internals_buf);
-      for (const auto& f : s->internals_buf) store_.append(s->source, f.step, f.sim_time, f.values);
+      for (const auto& f : s->internals_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.values);
+        s->last_step = std::max(s->last_step.value_or(0), f.step);
+      }
+      if (!s->internals_buf.empty()) s->last_taken = Clock::now();
       n += s->internals_buf.size();
     }
   }
@@ -297,30 +309,61 @@ std::size_t LoggerService::record() {
   return n;
 }
 
-// Per robot: the step up to which its sensor frames (and, while an agent
-// drives it, its motor frames) are taken; nothing before the first sensor
-// frame. Motors of a robot set free, or that stopped coming (an agent frozen
-// or gone before its server noticed), hold nothing back. Published every 32
-// steps or 20 ms.
+// Per robot: the step up to which every frame of it we record is taken: its sensors, its pose and body
+// poses and its world's (every pose_interval-th step), and while an agent drives it the driver's motors
+// and internals (every interval-th step); nothing before the first sensor frame. A stream at an interval
+// is taken up to the step before its next frame is due. The servers wait for this, so a frame of any
+// stream that needs repair (a packet lost) still is in its writer's history when repaired. Motors of a
+// robot set free, and an agent's motors or internals that stopped coming for 1 s (an agent frozen or gone
+// before its server noticed), hold nothing back. Published every 32 steps or 20 ms.
 void LoggerService::publish_progress() {
   const auto now = Clock::now();
+  if (paced_count_ != streams_.size()) index_paced_streams();
   for (const auto& [robot, sim] : robot_sim_) {
     std::optional<uint64_t> step;
     bool have_sensors = false;
     const auto driver = driver_.find(robot);
     const bool driven = driver != driver_.end() && !driver->second.empty();
-    for (const auto& s : streams_) {
-      if (s->name != robot || !s->last_step) continue;
-      if (s->kind == "sensors") have_sensors = true;
-      else if (s->kind != "motors" || !driven || now - s->last_taken > 1s) continue;
-      step = step ? std::min(*step, *s->last_step) : *s->last_step;
+    const uint32_t pose_interval = std::max<uint32_t>(pose_interval_[robot], 1);
+    // Ours from step 0 (ready before the lockstep start): nothing is taken of a sim's stream before its
+    // step 0 came (the server resends it while it waits).
+    const auto start = from_start_.find(robot);
+    const bool from_zero = start != from_start_.end() && start->second.sensors;
+    bool incomplete = false;
+    auto hold = [&](const Stream& s) {
+      const bool poses = s.kind == "pose" || s.kind == log::kBodiesKind || s.kind == log::kWorldBodiesKind;
+      if (!s.last_step) {
+        incomplete = incomplete || (poses && from_zero && pose_interval_[robot] > 0);
+        return;
+      }
+      if (s.kind == "sensors") have_sensors = true;
+      const bool agents = s.kind == "motors" || s.kind == "internals";  // the sim's own streams come with the sensors
+      if (agents && now - s.last_taken > 1s) return;
+      const uint32_t interval = poses ? pose_interval : std::max<uint32_t>(s.interval, 1);
+      const uint64_t taken = *s.last_step + interval - 1;
+      step = step ? std::min(*step, taken) : taken;
+    };
+    for (const Stream* s : paced_[robot]) {
+      if ((s->kind == "motors" || s->kind == "internals") && !driven) continue;
+      if (s->kind == "internals" && s->name != driver->second) continue;
+      hold(*s);
     }
-    if (!have_sensors) continue;
+    if (const auto g = robot_geometry_.find(robot); g != robot_geometry_.end())
+      for (const Stream* s : paced_[log::world_bodies_name(g->second.sim_id, g->second.world)]) hold(*s);
+    if (!have_sensors || incomplete) continue;
     auto& p = progress_[robot];
     if (p.any && (*step == p.published || (*step < p.published + 32 && now - p.at < 20ms))) continue;
     progress_writer_.write(RecordProgress{config_.id, robot, *step});
     p = Progress{*step, true, now};
   }
+}
+
+// The streams that hold a robot's progress back, by the robot (a world's bodies: by the world's name), so
+// that publishing the progress of fifty robots does not look at every stream for each.
+void LoggerService::index_paced_streams() {
+  paced_.clear();
+  for (const auto& s : streams_) paced_[s->kind == log::kWorldBodiesKind ? s->name : s->robot].push_back(s.get());
+  paced_count_ = streams_.size();
 }
 
 // Every store call may throw: a full disk, a folder that became read-only, an I/O error. Recording
@@ -450,6 +493,19 @@ LoggerSummary LoggerService::summarize() {
       if (r.kind == "motors" && spans != drive_spans_.end()) {
         find_gaps(r, 1, facts);
         facts.spans = spans->second;
+      }
+    } else if (stream && (r.kind == "pose" || r.kind == log::kBodiesKind || r.kind == log::kWorldBodiesKind)) {
+      // Poses come every pose_interval-th step, as the sensors do every step: due from step 0 (if we were
+      // ready before the start) to the server's last step. A world's bodies go with any robot of the world.
+      for (const auto& [robot, g] : robot_geometry_) {
+        if (r.kind == log::kWorldBodiesKind ? log::world_bodies_name(g.sim_id, g.world) != r.name : robot != r.name)
+          continue;
+        const auto start = from_start_.find(robot);
+        const auto stopped = stopped_sims_.find(g.sim_id);
+        facts.per_step = pose_interval_[robot] > 0;
+        facts.interval = std::max<uint32_t>(pose_interval_[robot], 1);
+        facts.from_step_zero = facts.from_step_zero || (start != from_start_.end() && start->second.sensors);
+        facts.server_steps = stopped != stopped_sims_.end() ? stopped->second : 0;
       }
     } else if (r.kind == "internals" && stream) {
       // An agent's internals come only while it drives; a restart under the same id (killed, started

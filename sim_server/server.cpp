@@ -329,6 +329,18 @@ bool SimServer::start_condition_met(std::string& missing) {
                 " logger) of its sensors matched";
       return false;
     }
+    // Its pose and body poses too: a writer sends nothing to a reader it has not matched yet (discovery is
+    // asymmetric), and the loggers hold their progress until they have step 0 of every stream.
+    const int pose_readers = std::min(r->pose ? r->pose.matched_readers() : config_.loggers,
+                                      r->bodies ? r->bodies.matched_readers() : config_.loggers);
+    int world_readers = config_.loggers;
+    for (const auto& w : world_scenes_)
+      if (w->world == r->world && w->bodies) world_readers = w->bodies.matched_readers();
+    if (std::min(pose_readers, world_readers) < config_.loggers) {
+      missing = "robot " + r->description.robot_id + ": its poses are not matched by " +
+                std::to_string(config_.loggers) + " logger(s) yet";
+      return false;
+    }
     if (loggers_ready_for(*r) < config_.loggers) {
       missing = "robot " + r->description.robot_id + ": waiting for " + std::to_string(config_.loggers) +
                 " logger(s) to see all its streams";
@@ -504,6 +516,17 @@ void SimServer::take_record_progress() {
 // step 0 on a loaded machine). A resent frame is harmless: loggers drop the
 // duplicate, agents answer it from their cache (which also brings a logger's
 // lost first motor frame again).
+// Step 0's frames of every stream a logger records, again (the loggers wait for all of them).
+void SimServer::resend_step_zero() {
+  for (auto& r : robots_) {
+    r->sensors.write(r->frame);
+    if (r->pose) r->pose.write(r->pose_frame);
+    if (r->bodies) r->bodies.write(r->bodies_frame);
+  }
+  for (auto& w : world_scenes_)
+    if (w->bodies) w->bodies.write(w->bodies_frame);
+}
+
 void SimServer::wait_for_loggers() {
   if (logger_flow_.may_publish(step_)) return;  // the hot path
   const auto start = Clock::now();
@@ -514,7 +537,7 @@ void SimServer::wait_for_loggers() {
     const auto now = Clock::now();
     if (step_ == 1 && !logger_flow_.may_publish(step_) &&
         now - last_send > std::chrono::duration<double>(config_.resend_after)) {
-      for (auto& r : robots_) r->sensors.write(r->frame);
+      resend_step_zero();
       resends_ += robots_.size();
       last_send = now;
     }

@@ -84,6 +84,7 @@ class SimServer {
   void pace();
   void take_record_progress();
   void wait_for_loggers();
+  void resend_step_zero();
 
   dds::Participant& participant_;
   ServerConfig config_;

@@ -100,6 +100,7 @@ lpz_process_test(netem_lossy_cyclone test_netem.LossyLink.test_lossy_cyclone)
 lpz_process_test(netem_lossy_mixed test_netem.LossyLink.test_lossy_mixed)
 lpz_process_test(netem_outage_cyclone test_netem.LossyLink.test_outage_cyclone)
 lpz_process_test(netem_outage_fastdds test_netem.LossyLink.test_outage_fastdds)
+lpz_process_test(netem_far_logger_body_poses test_netem.LossyLink.test_far_logger_takes_every_body_pose TIMEOUT 200)
 # The logger on a full disk and in a read-only folder (a tmpfs and a bind mount in a mount namespace of its own).
 lpz_process_test(storage test_storage.Storage TIMEOUT 300)
 lpz_process_test(storage_second_logger test_storage.SecondLogger TIMEOUT 120)

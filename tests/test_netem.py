@@ -19,6 +19,8 @@ import sys
 import time
 import unittest
 
+import yaml
+
 from lpztest import AGENT, LOGGER, LPZ_LOG, SIM, ProcessTest, frames
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -144,6 +146,35 @@ class LossyLink(ProcessTest):
         # fastdds_participant.cpp), not within the writer's 500 ms: a 2 s outage only makes the sim step
         # with the last motors after its motor_timeout. 7 s is longer than that lease.
         self.check_outage("fastdds", "fastdds", 7)
+
+    def test_far_logger_takes_every_body_pose(self):
+        """Poses at every step, the robot's agent beside its sim (the loop runs at full speed) and the logger
+        across the lossy link: each lost packet of any recorded stream (sensors, poses, body poses) must be
+        repaired before it leaves the writer's history, so the sim's flow control waits for all of them."""
+        with open(os.path.join(os.path.dirname(HERE), "configs", "twowheeled_arena_sox.yaml")) as f:
+            cfg = yaml.safe_load(f)
+        cfg["experiment"].update(steps=3000, domain=self.config()["experiment"]["domain"])
+        cfg["sim"].update(pose_interval=1, start_timeout=60)
+        cfg["logger"]["database"] = os.path.join(self.tmp, "run.sqlite")
+        path = self.write_config(cfg)
+        pa, na = self.host(0)
+        pb, nb = self.host(1)
+        # The smallest frame history (as deep as the flow-control window): a frame not repaired within the
+        # window is gone, unless the sim waits for it.
+        shallow = dict(os.environ, LPZ_FRAME_HISTORY="256")
+        logger = self.start("logger", [LOGGER, "--config", path] + nb, prefix=pb)
+        agent = self.start("agent", [AGENT, "--config", path, "--agent", "sox0"] + na, prefix=pa, env=shallow)
+        sim = self.start("sim", [SIM, "--config", path] + na, prefix=pa, env=shallow)
+        self.assertEqual(sim.wait(240), 0, sim.output())
+        self.assertEqual(agent.wait(60), 0, agent.output())
+        self.assertEqual(logger.wait(60), 0, "the far host's recording lost frames:\n" + logger.output())
+        print(f"far logger, poses at every step: {self.step_rate(sim)[1].strip()}", file=sys.stderr)
+        db = cfg["logger"]["database"]
+        for kind, name in (("bodies", "nimm2"), ("world_bodies", "sim0.arena"), ("pose", "nimm2"),
+                           ("sensors", "nimm2"), ("internals", "sox0")):
+            steps = sorted(set(frames(db, kind, name)[0]))
+            self.assertEqual(steps, list(range(3000)), f"{kind} {name}: every step's frame")
+        self.assertNotIn("MISSING", logger.output())
 
     def check_outage(self, sim_dds, agent_dds, seconds):
         # Real time while the robot runs free (at most 100 steps/s): the run must outlast the rediscovery.

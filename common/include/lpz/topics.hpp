@@ -231,7 +231,7 @@ struct DriveStatus {
 struct RecordProgress {
   std::string logger_id;
   std::string robot_id;
-  uint64_t step = 0;  // every sensor and motor frame of the robot up to this step is taken
+  uint64_t step = 0;  // every frame of the robot's streams (sensors, poses, driver's motors and internals) up to here is taken
 };
 
 struct Event {

@@ -608,11 +608,14 @@ DrivenAccount account_driven_frames(const SourceStats& stats, const std::vector<
   return account;
 }
 
-uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero) {
-  if (stats.received == 0) return from_step_zero ? server_steps : 0;
+uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero, uint32_t interval) {
+  const uint64_t every = interval > 0 ? interval : 1;
+  // Frames due at the steps 0, every, 2 every, ... below `end`.
+  auto due_below = [every](uint64_t end) { return end == 0 ? 0 : (end - 1) / every + 1; };
+  if (stats.received == 0) return from_step_zero ? due_below(server_steps) : 0;
   uint64_t expected = stats.expected();
-  if (from_step_zero) expected += stats.first_step;
-  if (server_steps > stats.last_step + 1) expected += server_steps - (stats.last_step + 1);
+  if (from_step_zero) expected += due_below(stats.first_step);
+  if (server_steps > stats.last_step + 1) expected += due_below(server_steps) - due_below(stats.last_step + 1);
   return expected;
 }
 
@@ -622,7 +625,8 @@ DrivenAccount account_stream(const StreamFacts& s) {
   if (s.kind == "internals" && !s.spans.empty())
     return account_driven_frames(s.stats, s.gaps, 0, false, s.spans, s.interval);
   DrivenAccount account;
-  account.expected = s.per_step ? expected_frames(s.stats, s.server_steps, s.from_step_zero) : s.stats.expected();
+  account.expected =
+      s.per_step ? expected_frames(s.stats, s.server_steps, s.from_step_zero, s.interval) : s.stats.expected();
   account.absent.missing = account.expected - std::min(account.expected, s.stats.received);
   return account;
 }

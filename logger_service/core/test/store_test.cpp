@@ -123,11 +123,11 @@ TEST(Store, RecordsGapsDuplicatesAndMalformedFrames) {
 }
 
 // A run of 100 steps (0..99) as its server announced it at its stop.
-SourceStats received_steps(uint64_t first, uint64_t last, uint64_t gaps = 0) {
+SourceStats received_steps(uint64_t first, uint64_t last, uint64_t gaps = 0, uint64_t interval = 1) {
   SourceStats s;
   s.first_step = first;
   s.last_step = last;
-  s.received = last - first + 1 - gaps;
+  s.received = (last - first) / interval + 1 - gaps;
   s.gaps = gaps;
   return s;
 }
@@ -149,6 +149,12 @@ TEST(ExpectedFrames, FramesAfterTheLastAreMissingIfTheServerWentFurther) {
 TEST(ExpectedFrames, NothingReceived) {
   EXPECT_EQ(expected_frames(SourceStats{}, 100, true), 100u) << "ours from step 0: all missing";
   EXPECT_EQ(expected_frames(SourceStats{}, 100, false), 0u) << "never ours (e.g. a robot nobody drives: no motors)";
+  // Poses every 4th step of 100 (steps 0, 4, ..., 96: 25 frames).
+  EXPECT_EQ(expected_frames(received_steps(0, 96, 0, 4), 100, true, 4), 25u);
+  EXPECT_EQ(expected_frames(received_steps(8, 88, 0, 4), 100, true, 4), 25u) << "0, 4 and 92, 96 lost";
+  EXPECT_EQ(expected_frames(received_steps(8, 88, 0, 4), 100, false, 4), 23u) << "not ours from step 0";
+  EXPECT_EQ(expected_frames(SourceStats{}, 100, true, 4), 25u);
+  EXPECT_EQ(expected_frames(received_steps(0, 96, 0, 4), 97, false, 4), 25u) << "the server's last step was 96";
 }
 
 // A motor stream as the logger saw it: steps first..last received except `lost`.

@@ -72,8 +72,10 @@ struct SourceStats {
 // first received to its last (stats), those after the last if its server went
 // further (`server_steps`: the steps it announced at its stop, 0 unknown), and
 // those before the first if the stream was ours from step 0 on (a logger ready
-// before its lockstep server started).
-uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero);
+// before its lockstep server started). A stream at an interval (poses: every
+// sim.pose_interval-th step) is due at the steps 0, interval, 2 interval, ...
+uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero,
+                         uint32_t interval = 1);
 
 // A robot's motors come only while an agent drives it, and an agent's
 // internals only while it drives: from `from` on, the robot is driven by
@@ -170,11 +172,11 @@ struct StreamFacts {
   std::string kind;               // "sensors", "motors", "internals", "pose", ...
   SourceStats stats;              // bounded by the stored steps; gaps: the frames between them absent
   std::vector<StepGap> gaps;      // where they are absent
-  bool per_step = false;          // a robot's sensors or motors: a frame every step of its known server
+  bool per_step = false;          // a robot's sensors, motors or poses: a frame every step (every `interval`) of its known server
   std::vector<DriveSpan> spans;   // a driver's stream: the robot's spans (motors), its agent's (internals)
   uint64_t server_steps = 0;      // per-step streams: the steps the server announced at its end; 0 unknown
   bool from_step_zero = false;    // per-step streams: ours from step 0 on
-  uint32_t interval = 1;          // a frame every `interval` steps (internals)
+  uint32_t interval = 1;          // a frame every `interval` steps (internals, poses)
 };
 // What the stream should hold and why the frames it lacks are absent: the
 // one rule, per kind of stream, of the logger's summary and of `lpz_log check`.
