@@ -69,6 +69,7 @@ lpz_process_test(security_loop_fastdds_sim_cyclone_agent test_security.SecureLoo
 lpz_process_test(security_loop_cyclone_sim_fastdds_agent test_security.SecureLoop.test_cyclone_sim_fastdds_agent)
 lpz_process_test(security_refusal test_security.Refusal)
 lpz_process_test(security_no_plaintext test_security.NoPlaintext)
+lpz_process_test(security_viewer test_security.Viewer TIMEOUT 200)
 # Slurm backend of the sweeps: each class starts and stops its own one-node Slurm (skipped, saying why, where
 # Slurm is not installed); ports derive from the test's domain, so two of them may run at once.
 lpz_process_test(sweep_slurm_offline test_sweep_slurm.SlurmOffline TIMEOUT 60)

@@ -8,6 +8,7 @@ capture reads loopback with a raw AF_PACKET socket (needs root, no tcpdump);
 it listens only and sends nothing. ctest runs each test in its own domain."""
 
 import os
+import re
 import socket
 import sqlite3
 import struct
@@ -17,6 +18,9 @@ import threading
 import time
 import unittest
 
+import yaml
+
+import test_viewer
 from lpztest import AGENT, DOMAIN, LOGGER, SIM, SOURCE_DIR, ProcessTest, frames
 
 PKI = os.path.join(SOURCE_DIR, "scripts", "lpz_pki.sh")
@@ -176,6 +180,71 @@ class Refusal(SecureTest):
         self.assertIn("not started within 8", sim.output())
         self.assertIn("no agent attached to robot sc0", sim.output())
         self.assertEqual(agent.wait(30), 3)
+
+
+@unittest.skipUnless(os.access(test_viewer.VIEWER, os.X_OK), "the viewer is not built")
+class Viewer(SecureTest):
+    """The viewer in a secured domain: with an identity (role tool) it shows the robot; without one it
+    says what to give it; with an unsecured one it hears nothing."""
+
+    def secured_run(self):
+        pki("grant", self.pki, "sox0", "nimm2")
+        pki("identity", self.pki, "tool0", "--role", "tool")
+        cfg = self.secure(test_viewer.twowheeled_config(self.tmp, steps=0, realtime_factor=2))
+        del cfg["logger"]
+        path = self.write_config(cfg)
+        self.start("agent", [AGENT, "--config", path, "--agent", "sox0"])
+        self.start("sim", [SIM, "--config", path])
+        return path
+
+    def start_viewer(self, name, *args):
+        p = self.start(name, [test_viewer.VIEWER, "--port", "0", *args])
+        deadline = time.time() + 30
+        while time.time() < deadline:
+            found = re.search(r"serving http://127\.0\.0\.1:(\d+)/", p.output())
+            if found:
+                client = test_viewer.Client(int(found.group(1)))
+                self.addCleanup(client.close)
+                return p, client
+            self.assertIsNone(p.proc.poll(), f"{name} exited:\n{p.output()}")
+            time.sleep(0.05)
+        raise AssertionError(f"{name} did not start:\n{p.output()}")
+
+    @unittest.skipIf(test_viewer.websocket is None, "python3-websocket is not installed")
+    def test_with_an_identity_it_shows_the_robot(self):
+        path = self.secured_run()
+        viewer, c = self.start_viewer("viewer", "--config", path, "--identity", "tool0")
+        robot = c.wait_for(lambda m: m["type"] == "robot" and m["geometry"], timeout=60, what="nimm2's geometry")
+        self.assertEqual(robot["description"]["robot_id"], "nimm2")
+        frame = c.wait_for(lambda m: m["type"] == "frame" and len(m["bodies"].get("nimm2", [])) == 21, timeout=60,
+                           what="a frame with nimm2's three bodies")
+        self.assertGreater(frame["step"], 0)
+        c.wait_for(lambda m: m["type"] == "status" and any(d["robot"] == "nimm2" and d["agent"] == "sox0"
+                                                           for d in m["drive"]), timeout=30, what="sox0 drives nimm2")
+        self.assertIn("DDS Security on: identity 'tool0'", viewer.output())
+
+        # The same viewer without security hears nothing of the secured domain.
+        with open(path) as f:
+            unsecured = yaml.safe_load(f)
+        del unsecured["dds"]["security"]
+        plain_path = self.write_config(unsecured, "plain.yaml")
+        plain, p = self.start_viewer("viewer_plain", "--config", plain_path)
+        # 5 s: long enough to discover the robot, were it allowed (the secured viewer took less).
+        with self.assertRaises(AssertionError, msg="an unsecured viewer sees nothing"):
+            p.wait_for(lambda m: m["type"] in ("robot", "frame"), timeout=5, what="a robot or frame")
+
+    def test_without_an_identity_it_says_what_to_give(self):
+        path = self.secured_run()
+        viewer = self.start("viewer", [test_viewer.VIEWER, "--port", "0", "--config", path])
+        self.assertEqual(viewer.wait(30), 2, viewer.output())
+        out = viewer.output()
+        self.assertIn("DDS Security is on", out)
+        self.assertIn("--identity", out)
+        self.assertIn(f"scripts/lpz_pki.sh identity {self.pki} NAME --role tool", out)
+        # An identity the PKI does not hold is named.
+        viewer = self.start("viewer2", [test_viewer.VIEWER, "--port", "0", "--config", path, "--identity", "nobody"])
+        self.assertEqual(viewer.wait(30), 2, viewer.output())
+        self.assertIn("no identity 'nobody'", viewer.output())
 
 
 class Capture:

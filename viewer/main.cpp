@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
       backend = std::make_unique<ReplayBackend>(std::move(recording), model);
     } else {
       const auto experiment = lpz::load_experiment(common);
+      experiment.network.security.require_identity("the viewer");
       options.experiment = experiment.name;
       backend = std::make_unique<lpz::viewer::LiveFeed>(experiment, model);
       what = "live, domain " + std::to_string(experiment.domain) + " (" + lpz::dds::to_string(experiment.vendor) +

@@ -125,6 +125,13 @@ SecurityProfile SecurityProfile::resolved(const std::string& participant_name, V
   return r;
 }
 
+void SecurityProfile::require_identity(const std::string& process) const {
+  if (!enabled || !identity.empty() || !identity_cert.empty()) return;
+  throw std::invalid_argument("DDS Security is on (PKI " + dir + ") but " + process +
+                              " has no identity: give it one with --identity NAME or LPZ_IDENTITY (make one with "
+                              "scripts/lpz_pki.sh identity " + dir + " NAME --role tool)");
+}
+
 std::string SecurityProfile::describe() const {
   if (!enabled) return "unsecured";
   std::string s = "secured";

@@ -43,6 +43,10 @@ struct SecurityProfile {
   void use_dir(const std::string& pki_dir) {
     *this = SecurityProfile{true, pki_dir, identity, {}, {}, {}, {}, {}, {}};
   }
+  // A process without an id of its own (the viewer is "viewer_<pid>") has no identity to default to:
+  // with security on from a PKI folder it must be given one (--identity, LPZ_IDENTITY or the file's
+  // dds.security.identity). Throws std::invalid_argument naming `process` and how to make one.
+  void require_identity(const std::string& process) const;
   std::string describe() const;
   // Appended to "cannot create a writer/reader on TOPIC" when security is on
   // (empty when off): access control is the likely cause, and what to do.
