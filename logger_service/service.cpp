@@ -162,7 +162,9 @@ void LoggerService::add_bodies_stream(const std::string& kind, const std::string
   s->kind = kind;
   s->name = name;
   s->robot = robot;
-  log::SourceOptions options{0, robot};  // every pose_interval-th step, learnt as for the pose
+  // Every pose_interval-th step: the robot's, if its description came first; else learnt from the frames.
+  const auto interval = pose_interval_.find(robot);
+  log::SourceOptions options{interval != pose_interval_.end() ? interval->second : 0, robot};
   options.index_steps = true;
   s->source = store_.add_source(run_, kind, name, log::body_pose_channels(log::body_part_names(shapes, body_count)),
                                 options);
@@ -270,7 +272,7 @@ std::size_t LoggerService::record() {
       s->pose_buf.clear();
       s->pose.take(s->pose_buf);
       if (!s->pose_buf.empty() && s->source < 0)
-        s->source = store_.add_source(run_, "pose", s->name, RobotPose::channel_names(), {0, s->robot});
+        s->source = store_.add_source(run_, "pose", s->name, RobotPose::channel_names(), {pose_interval_[s->robot], s->robot});
       for (const auto& f : s->pose_buf) {
         store_.append(s->source, f.step, f.sim_time, f.values());
         s->last_step = std::max(s->last_step.value_or(0), f.step);

@@ -87,7 +87,10 @@ CheckReport check(const Reader& reader, int64_t run) {
       spans = spans_of_driver(drive_spans(events, source.robot), source.name);
     reader.for_each_step(source, [&](uint64_t step) { recount.observe(step); });
     result.rows = reader.row_count(source);
-    const bool per_step = (source.kind == "sensors" || source.kind == "motors") && source.step_interval <= 1;
+    // Poses are due as the sensors are, at their interval (the logger's summary applies the same rule).
+    const bool poses = source.kind == "pose" || source.kind == kBodiesKind || source.kind == kWorldBodiesKind;
+    const bool per_step = ((source.kind == "sensors" || source.kind == "motors") && source.step_interval <= 1) ||
+                          (poses && source.step_interval >= 1);
     if (per_step || !spans.empty()) {
       // What is absent from the steps held (sorted: two writers during a hot swap interleave), within the
       // bounds the logger knew (a lost step 0 counts), and between the stored steps alone.
