@@ -320,7 +320,7 @@ std::size_t LoggerService::record() {
 // before its server noticed), hold nothing back. Published every 32 steps or 20 ms.
 void LoggerService::publish_progress() {
   const auto now = Clock::now();
-  if (paced_count_ != streams_.size()) index_paced_streams();
+  if (paced_count_ != streams_.size() + robot_geometry_.size()) index_paced_streams();
   for (const auto& [robot, sim] : robot_sim_) {
     std::optional<uint64_t> step;
     bool have_sensors = false;
@@ -350,8 +350,6 @@ void LoggerService::publish_progress() {
       if (s->kind == "internals" && s->name != driver->second) continue;
       hold(*s);
     }
-    if (const auto g = robot_geometry_.find(robot); g != robot_geometry_.end())
-      for (const Stream* s : paced_[log::world_bodies_name(g->second.sim_id, g->second.world)]) hold(*s);
     if (!have_sensors || incomplete) continue;
     auto& p = progress_[robot];
     if (p.any && (*step == p.published || (*step < p.published + 32 && now - p.at < 20ms))) continue;
@@ -360,12 +358,17 @@ void LoggerService::publish_progress() {
   }
 }
 
-// The streams that hold a robot's progress back, by the robot (a world's bodies: by the world's name), so
-// that publishing the progress of fifty robots does not look at every stream for each.
+// The streams that hold a robot's progress back, by the robot (its world's bodies too), so that publishing
+// the progress of fifty robots does not look at every stream for each.
 void LoggerService::index_paced_streams() {
   paced_.clear();
-  for (const auto& s : streams_) paced_[s->kind == log::kWorldBodiesKind ? s->name : s->robot].push_back(s.get());
-  paced_count_ = streams_.size();
+  for (const auto& s : streams_)
+    if (s->kind != log::kWorldBodiesKind) paced_[s->robot].push_back(s.get());
+  for (const auto& [robot, g] : robot_geometry_)
+    for (const auto& s : streams_)
+      if (s->kind == log::kWorldBodiesKind && s->name == log::world_bodies_name(g.sim_id, g.world))
+        paced_[robot].push_back(s.get());
+  paced_count_ = streams_.size() + robot_geometry_.size();
 }
 
 // Every store call may throw: a full disk, a folder that became read-only, an I/O error. Recording

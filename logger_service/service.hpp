@@ -95,8 +95,8 @@ class LoggerService {
   StatusPublisher status_;
   std::vector<std::unique_ptr<Stream>> streams_;
   std::map<std::string, Progress> progress_;  // robot id -> what we last published
-  std::map<std::string, std::vector<const Stream*>> paced_;  // robot id (or world bodies name) -> its streams
-  std::size_t paced_count_ = 0;                               // streams_.size() when paced_ was made
+  std::map<std::string, std::vector<const Stream*>> paced_;  // robot id -> the streams that pace it
+  std::size_t paced_count_ = 0;  // streams_.size() + robot_geometry_.size() when paced_ was made
   std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
   std::map<std::string, std::string> driver_;     // robot id -> agent driving it
   std::map<std::string, std::vector<log::DriveSpan>> drive_spans_;  // robot id -> driven or not, from which step
