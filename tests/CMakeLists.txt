@@ -72,6 +72,7 @@ lpz_process_test(security_loop_fastdds_sim_cyclone_agent test_security.SecureLoo
 lpz_process_test(security_loop_cyclone_sim_fastdds_agent test_security.SecureLoop.test_cyclone_sim_fastdds_agent)
 lpz_process_test(security_refusal test_security.Refusal)
 lpz_process_test(security_no_plaintext test_security.NoPlaintext)
+lpz_process_test(security_viewer test_security.Viewer TIMEOUT 200)
 # Slurm backend of the sweeps: each class starts and stops its own one-node Slurm (skipped, saying why, where
 # Slurm is not installed); ports derive from the test's domain, so two of them may run at once.
 lpz_process_test(sweep_slurm_offline test_sweep_slurm.SlurmOffline TIMEOUT 60)
@@ -87,6 +88,7 @@ set_tests_properties(sweep_slurm_array sweep_slurm_failures sweep_slurm_cancel_r
 lpz_process_test(viewer_page_live test_viewer_page.LivePage TIMEOUT 300)
 lpz_process_test(viewer_page_drive test_viewer_page.LiveDrive TIMEOUT 120)
 lpz_process_test(viewer_page_replay test_viewer_page.ReplayPage TIMEOUT 300)
+lpz_process_test(viewer_page_replay_drive test_viewer_page.ReplayDrive TIMEOUT 200)
 lpz_process_test(viewer_page_drawing test_viewer_page.PageDrawing TIMEOUT 300)
 lpz_process_test(viewer_page_reconnect test_viewer_page.Reconnect TIMEOUT 120)
 lpz_process_test(viewer_page_render test_viewer_page.Render TIMEOUT 400)
@@ -102,6 +104,7 @@ lpz_process_test(netem_lossy_cyclone test_netem.LossyLink.test_lossy_cyclone)
 lpz_process_test(netem_lossy_mixed test_netem.LossyLink.test_lossy_mixed)
 lpz_process_test(netem_outage_cyclone test_netem.LossyLink.test_outage_cyclone)
 lpz_process_test(netem_outage_fastdds test_netem.LossyLink.test_outage_fastdds)
+lpz_process_test(netem_far_logger_body_poses test_netem.LossyLink.test_far_logger_takes_every_body_pose TIMEOUT 200)
 # The logger on a full disk and in a read-only folder (a tmpfs and a bind mount in a mount namespace of its own).
 lpz_process_test(storage test_storage.Storage TIMEOUT 300)
 lpz_process_test(storage_second_logger test_storage.SecondLogger TIMEOUT 120)
