@@ -12,8 +12,8 @@ add_library(lpz_version STATIC ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 target_include_directories(lpz_version PUBLIC include)
 lpz_warnings(lpz_version)
 
-# lpz_process: what every main shares (stop request on SIGINT/SIGTERM, errors, exit codes); no DDS.
-add_library(lpz_process STATIC src/process.cpp)
+# lpz_process: what every main shares (stop request on SIGINT/SIGTERM, errors, exit codes, noticing it slept); no DDS.
+add_library(lpz_process STATIC src/process.cpp src/sleep_watch.cpp)
 target_include_directories(lpz_process PUBLIC include)
 target_link_libraries(lpz_process PUBLIC lpz_config Threads::Threads)
 lpz_warnings(lpz_process)

@@ -3,6 +3,8 @@
 
 #include <spdlog/spdlog.h>
 
+
+#include <cstdio>
 #include <map>
 #include <optional>
 #include <thread>
@@ -10,7 +12,6 @@
 namespace lpz::agent {
 
 using namespace std::chrono_literals;
-using Clock = std::chrono::steady_clock;
 
 
 Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<ctrl::AgentCore> core)
@@ -113,6 +114,7 @@ void Agent::attach(const RobotDescription& robot, const std::atomic<bool>& stop)
       last_request = Clock::now();
     }
     signal_->wait(50ms);
+    keep_alive();
   }
   if (!stop) throw AgentError("the server of robot " + robot.robot_id + " did not answer the attach request");
 }
@@ -128,6 +130,7 @@ void Agent::wait_for_readers(const std::atomic<bool>& stop) {
       throw AgentError("the motor topic of " + robot_.robot_id + " has " + std::to_string(motors_.matched_readers()) +
                        " readers, expected the server and " + std::to_string(config_.loggers) + " logger(s)");
     std::this_thread::sleep_for(5ms);
+    keep_alive();
   }
 }
 
@@ -139,6 +142,8 @@ bool Agent::still_driving() {
     if (d.robot_id != robot_.robot_id) continue;
     if (d.agent_id == config_.id) {
       drive_since_ = d.step;
+      if (reattaching_) log_->info("driving {} again from step {}", robot_.robot_id, d.step);
+      reattaching_ = false;
     } else if (d.agent_id.empty()) {
       for (const auto& desc : robots_.take())
         if (desc.robot_id == robot_.robot_id &&
@@ -151,9 +156,7 @@ bool Agent::still_driving() {
                          " and " + std::to_string(robot_.motor_names.size()) + " (start a new agent)";
           return false;
         }
-      log_->warn("robot {} was freed by its server; asking to drive it again", robot_.robot_id);
-      config_.take_over = false;
-      request_attach();
+      ask_again("robot " + robot_.robot_id + " was freed by its server");
     } else {
       stop_reason_ = StopReason::taken_over;
       stop_text_ = "robot " + robot_.robot_id + " was taken over by " + d.agent_id;
@@ -161,6 +164,43 @@ bool Agent::still_driving() {
     }
   }
   return true;
+}
+
+// Our thread, without step_mutex_. The motor writer's liveliness is asserted by hand (qos::motors):
+// every answer asserts it, and this between answers (the server paused, waiting for a logger, not
+// started yet), four times per lease. So it is our thread that keeps us alive for the server: an
+// agent that hangs is let go as one that died.
+void Agent::keep_alive() {
+  if (!motors_ || Clock::now() - alive_said_at_ < qos::kDriverLease / 4) return;
+  motors_.assert_liveliness();
+  alive_said_at_ = Clock::now();
+}
+
+// Caller holds step_mutex_. Asks to drive the robot again and answers nothing until granted.
+void Agent::ask_again(const std::string& why) {
+  log_->warn("{}; asking to drive it again", why);
+  config_.take_over = false;
+  reattaching_ = true;
+  request_attach();
+  asked_at_ = Clock::now();
+}
+
+// Caller holds step_mutex_; on either thread. A sleep longer than the lease of our motor writer
+// (SIGSTOP and SIGCONT, a suspended machine) has made the server declare us lost and free the
+// robot: frames from before we woke are not ours to answer. Our thread asks again (the handler
+// writes nothing but motors). If the server slept too (one machine), it confirms at once.
+void Agent::notice_sleep() {
+  std::chrono::milliseconds slept{0};
+  if (!SleepWatch::process().slept_since(sleeps_seen_, qos::kDriverLease, slept)) return;
+  reattaching_ = true;
+  ask_pending_ = true;
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.1f", static_cast<double>(slept.count()) / 1000.0);
+  asleep_text_ = "this process did not run for " + std::string(seconds) +
+                 " s (stopped, or its machine suspended), longer than the " +
+                 std::to_string(qos::kDriverLease.count()) + " ms lease of its motors: its server has let robot " +
+                 robot_.robot_id + " go";
+  signal_->notify();
 }
 
 // The newest pose of our robot becomes the reward for the following steps.
@@ -209,8 +249,10 @@ bool Agent::sim_stopped() {
 void Agent::on_sensors() {
   if (!answering_) return;
   std::lock_guard<std::mutex> lock(step_mutex_);
+  notice_sleep();
   inbox_.clear();
   sensors_.take(inbox_);
+  if (reattaching_) return;  // not ours until the server grants the robot again (it resends then)
   if (!robot_.lockstep && inbox_.size() > 1) inbox_.erase(inbox_.begin(), inbox_.end() - 1);  // newest only
   for (const auto& frame : inbox_) answer(frame);
   if (!finish_pending_) return;
@@ -326,9 +368,8 @@ void Agent::run(const std::atomic<bool>& stop) {
   sensor_signal_->set_handler([this] { on_sensors(); });
   sensors_ =
       participant_.create_reader<SensorFrame>(topic::sensors(robot_.robot_id), qos::frame_reader(), sensor_signal_);
-  // The lease lets the server notice within half a second that we died (SIGKILL included).
-  motors_ = participant_.create_writer<MotorFrame>(topic::motors(robot_.robot_id),
-                                                   qos::frames().lease(std::chrono::milliseconds(500)));
+  // The lease lets the server notice within half a second that we died (SIGKILL included) or went silent.
+  motors_ = participant_.create_writer<MotorFrame>(topic::motors(robot_.robot_id), qos::motors());
   internals_ = participant_.create_writer<InternalsFrame>(topic::internals(config_.id),
                                                          qos::frames(static_cast<std::size_t>(core_->internal_count())));
   if (core_->has_reward()) {
@@ -364,6 +405,7 @@ void Agent::run(const std::atomic<bool>& stop) {
   auto last_housekeeping = Clock::now();
   while (!stop) {
     signal_->wait(100ms);
+    keep_alive();
     take_poses();
     const bool stepping = publish();
     // Parameters, drive state, the server's status: every 5 ms while frames
@@ -371,6 +413,15 @@ void Agent::run(const std::atomic<bool>& stop) {
     // the answer state); what they write is small and rare.
     if (!stepping || Clock::now() - last_housekeeping > 5ms) {
       std::lock_guard<std::mutex> lock(step_mutex_);
+      notice_sleep();
+      if (ask_pending_) {
+        ask_pending_ = false;
+        publish_event("agent_slept", asleep_text_);
+        ask_again(asleep_text_);
+      } else if (reattaching_ && Clock::now() - asked_at_ > 1s) {
+        request_attach();  // the server may not have heard us yet
+        asked_at_ = Clock::now();
+      }
       params_->poll();
       if (!still_driving()) break;
       if (sim_stopped()) break;

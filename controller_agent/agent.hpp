@@ -17,6 +17,7 @@
 #include "lpz/dds/participant.hpp"
 #include "lpz/parameter_server.hpp"
 #include "lpz/process.hpp"
+#include "lpz/sleep_watch.hpp"
 #include "lpz/status.hpp"
 #include "lpz/topics.hpp"
 
@@ -42,6 +43,7 @@ using AgentError = lpz::RunError;
 
 class Agent {
  public:
+  using Clock = std::chrono::steady_clock;
   Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<ctrl::AgentCore> core);
   ~Agent();
   // Drives the robot until its simulation stops, the robot is taken over,
@@ -67,6 +69,9 @@ class Agent {
   void learn_pending();
   bool publish();
   bool still_driving();
+  void notice_sleep();
+  void keep_alive();
+  void ask_again(const std::string& why);
   void take_poses();
   void request_attach();
   std::vector<Parameter> parameters() const;
@@ -101,6 +106,14 @@ class Agent {
   std::shared_ptr<dds::Signal> sensor_signal_;  // the sensor reader's: its handler answers
   std::mutex step_mutex_;        // the controller and the answer state: middleware thread vs ours
   std::atomic<bool> answering_{false};  // ready: the handler answers frames
+  // The robot was freed, or we slept longer than our motors' lease (the server has freed it by
+  // then): no frame is answered until the server grants the robot again (under step_mutex_).
+  bool reattaching_ = false;
+  bool ask_pending_ = false;             // our thread sends the request (the handler writes only motors)
+  std::string asleep_text_;              // what the handler noticed, for our thread's log and event
+  Clock::time_point asked_at_{};
+  uint64_t sleeps_seen_ = SleepWatch::process().sleeps().count;  // the sleeps we have dealt with
+  Clock::time_point alive_said_at_{};    // the motor writer's liveliness asserted (keep_alive)
   bool finish_pending_ = false;  // a step acted on, not yet learned
   uint64_t pending_step_ = 0;
   double pending_time_ = 0;

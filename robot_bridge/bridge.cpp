@@ -145,7 +145,7 @@ RobotBridge::RobotBridge(dds::Participant& participant, BridgeConfig config, std
       drive_(participant.create_writer<DriveStatus>(topic::kDrive, qos::description())),
       events_(participant.create_writer<Event>(topic::kEvents, qos::events())),
       sensors_(participant.create_writer<SensorFrame>(topic::sensors(config_.robot_id), qos::frames())),
-      motors_(participant.create_reader<MotorFrame>(topic::motors(config_.robot_id), qos::frame_reader(), signal_)),
+      motors_(participant.create_reader<MotorFrame>(topic::motors(config_.robot_id), qos::motor_reader(), signal_)),
       attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
       status_(participant, initial_status(config_)),

@@ -113,7 +113,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       if (config_.pose_interval > 0 && r->geometry.body_count > 0)
         r->bodies = participant.create_writer<BodyPoses>(topic::bodies(info.id), qos::frames());
       r->bodies_frame.owner_id = info.id;
-      r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::frame_reader(), signal_);
+      r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::motor_reader(), signal_);
       r->x.assign(info.sensor_names.size(), 0.0);
       r->y.assign(info.motor_names.size(), 0.0);
       r->frame.robot_id = info.id;
@@ -224,12 +224,15 @@ bool SimServer::waiting_for_agents() {
   return false;
 }
 
-// An agent that died (SIGKILL, a lost host) is noticed by its motor writer's
-// liveliness (drive::DriveArbiter::motor_writers): within the 500 ms lease the
-// robot is freed with zero motors.
+// An agent that died (SIGKILL, a lost host) or stopped running (SIGSTOP, a
+// suspended machine, a cable pulled) is noticed by its motor writer's liveliness
+// (drive::DriveArbiter::motor_writers): within qos::kDriverLease the robot is
+// freed with zero motors.
 void SimServer::handle_attach_requests() {
-  for (auto& r : robots_)
-    apply(*r, r->drive.motor_writers(r->motors.alive_writers(), r->motors.matched_writers(), step_));
+  woke_up();  // before liveliness is judged
+  if (Clock::now() >= liveliness_judged_from_)
+    for (auto& r : robots_)
+      apply(*r, r->drive.motor_writers(r->motors.alive_writers(), r->motors.matched_writers(), step_));
   for (const auto& req : attach_requests_.take()) {
     for (auto& r : robots_) {
       if (!r->drive.addressed_by(req)) continue;
@@ -419,14 +422,34 @@ void SimServer::take_motors(bool lockstep) {
   }
 }
 
+// The server itself did not run for longer than its agents' lease (SIGSTOP and SIGCONT, a suspended
+// machine): the agents did not fail it. Their liveliness is judged again only a lease after waking
+// (the middleware may time their writers out before it reads the assertions that came meanwhile),
+// a motor wait starts afresh, and real time is kept from now instead of catching up.
+void SimServer::woke_up() {
+  std::chrono::milliseconds slept{0};
+  if (!SleepWatch::process().slept_since(sleeps_seen_, qos::kDriverLease, slept)) return;
+  const std::string text = fmt::format("sim_server did not run for {:.1f} s (stopped, or its machine suspended) "
+                                       "before step {}; its agents are not blamed for it",
+                                       static_cast<double>(slept.count()) / 1000.0, step_);
+  spdlog::warn("{}", text);
+  publish_event("sim_slept", text);
+  woke_at_ = Clock::now();
+  liveliness_judged_from_ = woke_at_ + qos::kDriverLease;
+  pace_origin_ = woke_at_;
+  pace_origin_step_ = step_;
+}
+
 void SimServer::collect_motors() {
   if (!config_.lockstep) {
     take_motors(false);
     return;
   }
-  const auto start = Clock::now();
+  auto start = Clock::now();
   auto last_send = start;
   for (;;) {
+    woke_up();
+    start = std::max(start, woke_at_);  // the time asleep is not the agents' delay
     take_motors(true);
     bool all = true;
     for (const auto& r : robots_) all = all && (!r->drive.driven() || r->answered);
@@ -572,6 +595,7 @@ void SimServer::run(const std::atomic<bool>& stop) {
       continue;
     }
     single_step_ = false;
+    woke_up();
     wait_for_loggers();
     if (stopping()) break;
     publish_sensors();

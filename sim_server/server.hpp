@@ -19,6 +19,7 @@
 #include "lpz/process.hpp"
 #include "lpz/sim/logger_flow.hpp"
 #include "lpz/sim/world.hpp"
+#include "lpz/sleep_watch.hpp"
 #include "lpz/status.hpp"
 #include "lpz/topics.hpp"
 
@@ -84,6 +85,7 @@ class SimServer {
   void pace();
   void take_record_progress();
   void wait_for_loggers();
+  void woke_up();
 
   dds::Participant& participant_;
   ServerConfig config_;
@@ -119,6 +121,10 @@ class SimServer {
   uint64_t resends_ = 0;  // sensor frames sent again because no answer came in time
   std::chrono::steady_clock::time_point pace_origin_;
   uint64_t pace_origin_step_ = 0;
+  uint64_t sleeps_seen_ = SleepWatch::process().sleeps().count;  // the sleeps of this process dealt with
+  // After a sleep of ours: the agents' liveliness is not judged until their assertions are in again.
+  std::chrono::steady_clock::time_point liveliness_judged_from_{};
+  std::chrono::steady_clock::time_point woke_at_{};  // the last wake-up from such a sleep
 };
 
 }  // namespace lpz::server

@@ -109,6 +109,9 @@ bool qos_compatible(const Qos& writer, const Qos& reader) {
   if (reader.liveliness_lease.count() > 0 &&
       (writer.liveliness_lease.count() == 0 || writer.liveliness_lease > reader.liveliness_lease))
     return false;
+  // Manual by topic is the stronger offer: a reader asking for it needs a writer offering it.
+  if (reader.liveliness == Liveliness::manual_by_topic && writer.liveliness != Liveliness::manual_by_topic)
+    return false;
   return true;
 }
 

@@ -93,6 +93,13 @@ dds::Qos frames(std::size_t values_per_frame) {
   return dds::Qos{}.reliable().transient_local().keep_last(depth).written_often();
 }
 dds::Qos frame_reader() { return dds::Qos{}.reliable().transient_local().keep_all(); }
+// Manual by topic, and the reader asks for it and the lease too: a Fast DDS reader tracks its
+// writers' liveliness only when it requests a finite lease itself (else a silent writer is noticed
+// only when its participant's lease ends, 5 s), and an automatic one stays alive there while any
+// other process asserts its own automatic writers (fastdds_participant.cpp). The driver asserts
+// it with every answer and between them (controller_agent).
+dds::Qos motors() { return frames().manual_lease(kDriverLease); }
+dds::Qos motor_reader() { return frame_reader().manual_lease(kDriverLease); }
 // Liveliness tells within half a second that a process died (SIGKILL included).
 dds::Qos status() { return dds::Qos{}.reliable().transient_local().keep_last(1).lease(std::chrono::milliseconds(500)); }
 dds::Qos commands() { return dds::Qos{}.reliable().keep_last(64); }

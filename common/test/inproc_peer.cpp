@@ -3,6 +3,8 @@
 // tests (two participants in one process would deliver in-process).
 //   lpz_inproc_peer read  VENDOR DOMAIN TOPIC COUNT         -> "count=N duplicates=D ordered=0|1"
 //   lpz_inproc_peer write VENDOR DOMAIN TOPIC COUNT ROBOT LINGER_MS
+//   lpz_inproc_peer motors VENDOR DOMAIN TOPIC 0          -> "pid=N", then a driver answering every 100 ms for 60 s
+//   lpz_inproc_peer status VENDOR DOMAIN TOPIC 0          -> "pid=N", then a node's status (automatic liveliness) for 60 s
 // The reader says "ready" once its reader exists; it stops COUNT samples in,
 // or after 20 s, and listens 300 ms longer for duplicates. The writer waits for
 // a reader, writes steps 0..COUNT-1 as robot ROBOT, says "written", and stays
@@ -14,6 +16,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include "lpz/dds/participant.hpp"
 
@@ -55,6 +59,26 @@ int main(int argc, char** argv) {
       next[f.robot_id] = f.step + 1;
     }
     std::printf("count=%zu duplicates=%zu ordered=%d\n", got.size(), duplicates, ordered ? 1 : 0);
+    return 0;
+  }
+  if (role == "motors") {  // a driver: its writer asserts the driver lease; the test stops and continues us
+    auto writer = p->create_writer<lpz::MotorFrame>(topic, lpz::qos::motors());
+    std::printf("pid=%d\n", static_cast<int>(getpid()));
+    std::fflush(stdout);
+    for (uint64_t k = 0; k < 600; ++k) {  // an answer every 100 ms, for a minute
+      writer.write(lpz::MotorFrame{"pp", "peer", k, {0.0}});
+      std::this_thread::sleep_for(100ms);
+    }
+    return 0;
+  }
+  if (role == "status") {  // another process that runs on: the middleware asserts its status writer
+    auto writer = p->create_writer<lpz::NodeStatus>(topic, lpz::qos::status());
+    lpz::NodeStatus status;
+    status.node_id = "peer";
+    writer.write(status);
+    std::printf("pid=%d\n", static_cast<int>(getpid()));
+    std::fflush(stdout);
+    std::this_thread::sleep_for(60s);
     return 0;
   }
   if (role == "write" && argc >= 8) {

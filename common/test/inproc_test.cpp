@@ -16,41 +16,13 @@
 
 #include "dds/local_bus.hpp"
 #include "lpz/dds/participant.hpp"
+#include "peer_process.hpp"
 #include "take_until.hpp"
 
 namespace lpz::dds {
 namespace {
 
 using namespace std::chrono_literals;
-
-// A peer process; its stdout is read line by line.
-class Peer {
- public:
-  explicit Peer(const std::string& args) : pipe_(popen((std::string(LPZ_INPROC_PEER) + " " + args).c_str(), "r")) {}
-  ~Peer() {
-    if (pipe_) pclose(pipe_);
-  }
-  std::string line() {
-    char buf[512];
-    if (!pipe_ || !fgets(buf, sizeof buf, pipe_)) return "";
-    std::string s(buf);
-    if (!s.empty() && s.back() == '\n') s.pop_back();
-    return s;
-  }
-
- private:
-  FILE* pipe_;
-};
-
-template <class T>
-bool wait_until(std::chrono::milliseconds timeout, T condition) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
 
 SensorFrame frame(const std::string& robot, uint64_t step) { return SensorFrame{robot, step, 0.01 * double(step), {double(step), 2}}; }
 
@@ -293,6 +265,12 @@ TEST(QosCompatible, FollowsRequestedOffered) {
   EXPECT_TRUE(qos_compatible(qos::status(), qos::status()));
   EXPECT_FALSE(qos_compatible(Qos{}.lease(1000ms), Qos{}.lease(500ms)));
   EXPECT_FALSE(qos_compatible(Qos{}, Qos{}.lease(500ms)));
+  // Manual by topic is the stronger offer.
+  EXPECT_TRUE(qos_compatible(qos::motors(), qos::motor_reader()));
+  EXPECT_TRUE(qos_compatible(qos::motors(), qos::frame_reader())) << "a logger reads the motors too";
+  EXPECT_TRUE(qos_compatible(Qos{}.manual_lease(500ms), Qos{}.lease(500ms)));
+  EXPECT_FALSE(qos_compatible(Qos{}.lease(500ms), Qos{}.manual_lease(500ms)));
+  EXPECT_FALSE(qos_compatible(qos::frames(), qos::motor_reader())) << "a writer without the lease drives nothing";
 }
 
 TEST(Signal, ANotifyFromItsOwnHandlerRunsItAgainInsteadOfDeadlocking) {

@@ -4,9 +4,16 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <thread>
+#include <vector>
+
+#include <signal.h>
+#include <sys/types.h>
 
 #include "lpz/dds/participant.hpp"
+#include "peer_process.hpp"
 #include "take_until.hpp"
 
 namespace lpz::dds {
@@ -143,6 +150,53 @@ TEST_P(VendorPairing, EnumsAndBooleansSurviveTheWire) {
   EXPECT_DOUBLE_EQ(got[0].value, 2.5);
   EXPECT_EQ(got[1].kind, SimCommandKind::quit);
   EXPECT_EQ(got[1].seq, 4u);
+}
+
+// A driver's motor writer in another process that stops running (SIGSTOP: a laptop that sleeps; a
+// cable pulled looks the same to the reader) is no longer alive for a server's motor reader within
+// the driver lease, in every pairing, and alive again once it continues; while another process (a
+// logger) runs on with its automatic status writer, which the server also reads. (A Fast DDS reader
+// asking for no lease counts no writer alive, and one asking for automatic liveliness takes that
+// other process's assertions for the stopped driver's too.)
+TEST_P(VendorPairing, AStoppedDriverIsNotAliveWithinTheDriverLease) {
+  const auto p = GetParam();
+  auto sub = Participant::create(p.reader, p.domain, NetworkProfile::local(), "server");
+  auto reader = sub->create_reader<MotorFrame>(topic::motors("pp"), qos::motor_reader());
+  auto nodes = sub->create_reader<NodeStatus>(topic::kNodes, qos::status());
+  const std::string args = std::string(to_string(p.writer)) + " " + std::to_string(p.domain) + " ";
+  Peer other("status " + args + topic::kNodes + " 0");
+  Peer driver("motors " + args + topic::motors("pp") + " 0");
+  struct Reap {  // whatever fails below, no peer stays stopped or behind (before the Peers close)
+    std::vector<pid_t> pids;
+    ~Reap() {
+      for (pid_t pid : pids) ::kill(pid, SIGKILL);
+    }
+  } reap;
+  auto start_peer = [&](Peer& peer) {
+    const std::string said = peer.line();
+    if (said.rfind("pid=", 0) != 0) return pid_t{-1};
+    reap.pids.push_back(std::stoi(said.substr(4)));
+    return reap.pids.back();
+  };
+  ASSERT_GT(start_peer(other), 0);
+  const pid_t pid = start_peer(driver);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_until(10s, [&] { return reader.alive_writers() == 1 && nodes.alive_writers() == 1; }))
+      << "the driver and the other process never seen alive";
+
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  const auto stopped = std::chrono::steady_clock::now();
+  const bool lost = wait_until(5s, [&] { return reader.alive_writers() == 0; });
+  const auto after = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - stopped);
+  ::kill(pid, SIGCONT);
+  ASSERT_TRUE(lost) << "a stopped driver still alive after 5 s";
+  std::printf("stopped driver (%s writer, %s reader) not alive after %lld ms (lease %lld ms)\n",
+              to_string(p.writer), to_string(p.reader), static_cast<long long>(after.count()),
+              static_cast<long long>(qos::kDriverLease.count()));
+  // The last assertion came at most a lease before the stop; a loaded machine adds the rest.
+  EXPECT_LT(after, 2 * qos::kDriverLease);
+  EXPECT_TRUE(wait_until(10s, [&] { return reader.alive_writers() == 1; })) << "not alive again after SIGCONT";
+  EXPECT_EQ(nodes.alive_writers(), 1) << "the other process ran on";
 }
 
 INSTANTIATE_TEST_SUITE_P(AllPairings, VendorPairing,

@@ -3,12 +3,21 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
 #include <csignal>
+#include <thread>
 
 #include "lpz/config.hpp"
+#include "lpz/sleep_watch.hpp"
 
 namespace {
+
+using lpz::SleepDetector;
+using lpz::SleepWatch;
 
 int exit_code_of(const std::function<void()>& body) {
   return lpz::run_main("test", [&] {
@@ -68,3 +77,43 @@ TEST(Process, TheSecondSignalEndsTheProcessAtOnce) {
 }
 
 }  // namespace
+
+// ---- noticing that the process slept ----------------------------------------------------------------------
+
+TEST(SleepDetector, AGapLongerThanTheThresholdIsASleep) {
+  using std::chrono::milliseconds;
+  SleepDetector d(milliseconds(250));
+  EXPECT_FALSE(d.look(milliseconds(1000))) << "the first look has nothing to compare with";
+  EXPECT_FALSE(d.look(milliseconds(1050)));
+  EXPECT_FALSE(d.look(milliseconds(1300))) << "exactly the threshold is no sleep";
+  EXPECT_TRUE(d.look(milliseconds(3300)));
+  EXPECT_FALSE(d.look(milliseconds(3350)));
+  EXPECT_EQ(d.sleeps(), 1u);
+  EXPECT_EQ(d.last_sleep(), milliseconds(2000));
+}
+
+// The real thing: this process stops itself (SIGSTOP) and a child continues it 700 ms later.
+TEST(SleepWatch, NoticesThatTheProcessWasStoppedAndContinued) {
+  using std::chrono::milliseconds;
+  auto& watch = SleepWatch::process();
+  uint64_t seen = watch.sleeps().count;
+  std::this_thread::sleep_for(milliseconds(120));
+  milliseconds slept{0};
+  EXPECT_FALSE(watch.slept_since(seen, milliseconds(0), slept)) << "running, not sleeping";
+  const pid_t parent = getpid();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    usleep(700 * 1000);
+    kill(parent, SIGCONT);
+    _exit(0);
+  }
+  raise(SIGSTOP);
+  waitpid(child, nullptr, 0);
+  uint64_t other = seen;  // a second user of the watch learns of it too
+  EXPECT_TRUE(watch.slept_since(seen, milliseconds(500), slept));
+  EXPECT_GE(slept.count(), 500) << "stopped for about 700 ms";
+  EXPECT_LT(slept.count(), 5000);
+  EXPECT_FALSE(watch.slept_since(seen, milliseconds(0), slept)) << "told once";
+  EXPECT_FALSE(watch.slept_since(other, milliseconds(5000), slept)) << "shorter than that user's minimum";
+}

@@ -58,10 +58,11 @@ class DriveArbiter {
   Decision request(const AttachRequest& request, uint64_t step);
 
   // The one way a dead driver is noticed: the middleware's view of the writers on the robot's motor
-  // topic, polled. A killed agent's writer stops asserting its liveliness (the 500 ms lease of its
-  // motor writer); once the driver's writer was seen alive, none alive means it died. Where the
-  // middleware tracks no liveliness of that writer (a Fast DDS reader, a Cyclone writer) the match
-  // itself ends, at the writer's participant lease.
+  // topic, polled. A killed, stopped or cut-off agent's writer stops asserting its liveliness
+  // (qos::kDriverLease, which the motor writer offers and the server's reader asks for); once the
+  // driver's writer was seen alive, none alive means it died. Where the middleware tracks no
+  // liveliness of that writer (a reader asking for no lease) the match itself ends, at the writer's
+  // participant lease.
   Decision motor_writers(int alive, int matched, uint64_t step);
   // A node announced NodeStatus stopped: if it is the driver, the robot is free (as a detach).
   Decision node_stopped(const std::string& node_id, uint64_t step);

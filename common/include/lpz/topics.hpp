@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -278,6 +279,12 @@ namespace qos {
 dds::Qos description();  // reliable, transient local, keep last 1 per instance
 dds::Qos frames(std::size_t values_per_frame = 16);  // writers: reliable, transient local, keep last 256..1024 (LPZ_FRAME_HISTORY)
 dds::Qos frame_reader();  // readers: reliable, transient local, keep all
+// A driver's motor writer asserts its liveliness with this lease (manual by topic: each answer, and
+// Writer::assert_liveliness between answers) and the servers' motor readers ask for it, so a server
+// notices a dead, stopped or cut-off driver within it (drive::DriveArbiter).
+inline constexpr std::chrono::milliseconds kDriverLease{500};
+dds::Qos motors();        // the driver's writer: frames() with the driver lease
+dds::Qos motor_reader();  // a server's reader: frame_reader() asking for the driver lease
 dds::Qos status();       // reliable, transient local, keep last 1, liveliness
 dds::Qos commands();     // reliable, volatile, keep all
 dds::Qos events();       // reliable, transient local, keep last 1000

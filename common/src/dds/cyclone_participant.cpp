@@ -176,7 +176,10 @@ struct QosHandle {
       dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
     }
     if (q.liveliness_lease.count() > 0)
-      dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(q.liveliness_lease.count()));
+      dds_qset_liveliness(qos,
+                          q.liveliness == Liveliness::manual_by_topic ? DDS_LIVELINESS_MANUAL_BY_TOPIC
+                                                                      : DDS_LIVELINESS_AUTOMATIC,
+                          DDS_MSECS(q.liveliness_lease.count()));
     // The layer delivers between the endpoints of this process itself (local_bus.hpp):
     // over DDS they neither match nor count each other.
     if (inproc_enabled()) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PROCESS);
@@ -309,6 +312,7 @@ class CycloneWriter final : public detail::AnyWriter {
     return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
   }
   int matched_readers() const override { return matched_->load(); }
+  void assert_liveliness() override { dds_assert_liveliness(writer_); }
 
  private:
   std::shared_ptr<CycloneContext> ctx_;

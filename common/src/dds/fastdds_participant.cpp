@@ -125,8 +125,17 @@ void apply_common(const Qos& q, EndpointQos& out) {
   limits.max_instances = kMaxInstances;
   limits.max_samples_per_instance = q.history == History::keep_last ? q.depth : kMaxKeepAll;
   limits.max_samples = q.history == History::keep_last ? kMaxInstances * q.depth : kMaxKeepAll;
+  // A Fast DDS reader tracks its writers' liveliness (alive_writers) only when it asks for a finite
+  // lease itself, and it times each writer by that lease and kind of its own, not by the writer's;
+  // without one, a silent writer is noticed only when its participant's lease (below) ends. And
+  // with automatic liveliness, an automatic assertion from any participant renews every automatic
+  // writer it tracks: one live process keeps a stopped one alive. Manual by topic is judged per
+  // writer. So a reader that must notice a silent writer in time asks for manual-by-topic liveliness
+  // with the writer's lease (qos::motor_reader). Cyclone tracks every writer by the writer's lease.
+  // Automatic writers assert it four times per lease.
   if (q.liveliness_lease.count() > 0) {
-    out.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    out.liveliness().kind = q.liveliness == Liveliness::manual_by_topic ? fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS
+                                                                        : fdds::AUTOMATIC_LIVELINESS_QOS;
     out.liveliness().lease_duration = to_duration(q.liveliness_lease);
     out.liveliness().announcement_period = to_duration(q.liveliness_lease / 4);
   }
@@ -274,6 +283,8 @@ class FastWriter final : public detail::AnyWriter, private fdds::DataWriterListe
     return writer_->wait_for_acknowledgments(to_duration(timeout)) == ReturnCode_t::RETCODE_OK;
   }
   int matched_readers() const override { return matched_.load(); }
+  // Manual by topic: a heartbeat with the liveliness flag to the matched readers.
+  void assert_liveliness() override { writer_->assert_liveliness(); }
 
  private:
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& status) override {

@@ -288,6 +288,8 @@ class LocalWriter final : public AnyWriter {
   }
   // Local readers are delivered to at write(): only remote ones may lag.
   bool wait_for_acks(std::chrono::milliseconds timeout) override { return remote_->wait_for_acks(timeout); }
+  // Local readers count a local writer alive as long as it exists: only remote ones are told.
+  void assert_liveliness() override { remote_->assert_liveliness(); }
   int matched_readers() const override {
     std::shared_ptr<const ReaderList<T>> readers;
     {

@@ -96,6 +96,7 @@ class AnyWriter {
   virtual void write(const void* sample) = 0;
   virtual int matched_readers() const = 0;
   virtual bool wait_for_acks(std::chrono::milliseconds timeout) = 0;
+  virtual void assert_liveliness() = 0;
 };
 
 class AnyReader {
@@ -119,6 +120,9 @@ class Writer {
   int matched_readers() const { return impl_->matched_readers(); }
   // Waits until every matched reliable reader acknowledged all samples; false on timeout.
   bool wait_for_acks(std::chrono::milliseconds timeout) { return impl_->wait_for_acks(timeout); }
+  // A writer with manual-by-topic liveliness says it is alive without writing (e.g. while its
+  // robot's server is paused); call it well within the lease (every write says so too).
+  void assert_liveliness() { impl_->assert_liveliness(); }
   // Waits until at least `count` readers are matched; returns false on timeout.
   bool wait_for_readers(int count, std::chrono::milliseconds timeout) const;
   explicit operator bool() const { return impl_ != nullptr; }
