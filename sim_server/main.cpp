@@ -6,6 +6,9 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "lpz/experiment.hpp"
 #include "lpz/process.hpp"
@@ -13,6 +16,15 @@
 #include "lpz/version.hpp"
 #include "container.hpp"
 #include "server.hpp"
+
+namespace {
+std::vector<std::string> robot_ids(const std::vector<std::unique_ptr<lpz::sim::World>>& worlds) {
+  std::vector<std::string> ids;
+  for (const auto& w : worlds)
+    for (std::size_t i = 0; i < w->robot_count(); ++i) ids.push_back(w->robot_info(i).id);
+  return ids;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"lpzdds simulation server: Bullet worlds of robots, served over DDS"};
@@ -66,10 +78,12 @@ int main(int argc, char** argv) {
       }
       if (hosted_logger) hosted.logger = lpz::logger::plan_recording(exp, options.config_path, db_path, "", false);
       auto participant = lpz::dds::Participant::create(exp.vendor, exp.domain, exp.network, config.id);
+      lpz::server::refuse_if_served_elsewhere(*participant, config, robot_ids(worlds));
       lpz::server::Container container(*participant, exp, config, std::move(worlds), std::move(hosted));
       return container.run(lpz::stop_flag());
     }
     auto participant = lpz::dds::Participant::create(exp.vendor, exp.domain, exp.network, config.id);
+    lpz::server::refuse_if_served_elsewhere(*participant, config, robot_ids(worlds));
     lpz::server::SimServer server(*participant, config, std::move(worlds));
     server.run(lpz::stop_flag());
     return 0;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <thread>
 
 namespace lpz::server {
@@ -44,7 +45,60 @@ ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   c.logger_window = static_cast<uint32_t>(window);
   c.logger_timeout = sim.get<double>("logger_timeout", c.logger_timeout);
   if (!(c.logger_timeout > 0)) sim["logger_timeout"].fail("must be > 0 seconds");
+  c.start_check = sim.get<double>("start_check", c.start_check);
+  if (!(c.start_check >= 0 && c.start_check <= 60)) sim["start_check"].fail("must be 0 to 60 seconds (0: no check)");
   return c;
+}
+
+// The server of a robot answers a parameter request (every server has a ParameterServer and
+// polls it while it runs, waits to start, or waits for motors); a killed one does not, though its
+// NodeStatus and RobotDescription reach us until its participant's lease ends.
+void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfig& config,
+                                const std::vector<std::string>& robot_ids) {
+  if (config.start_check <= 0) return;
+  auto signal = std::make_shared<dds::Signal>();
+  auto robots = participant.create_reader<RobotDescription>(topic::kRobots, qos::description(), signal);
+  auto nodes = participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal);
+  auto replies = participant.create_reader<ParameterReply>(topic::kParameterReplies, qos::commands(), signal);
+  auto requests = participant.create_writer<ParameterRequest>(topic::kParameterRequests, qos::commands());
+  const std::string asker = "startcheck";
+  std::map<std::string, std::string> server_of;  // our robot ids -> the server announcing them
+  std::map<std::string, NodeStatus> known;
+  std::map<std::string, Clock::time_point> asked;  // server -> when we last asked it
+  std::pair<std::string, std::string> confirmed;    // a robot of ours and the live server that serves it
+  auto refuse = [&] {
+    const auto it = known.find(confirmed.second);
+    const std::string where = it == known.end() ? std::string("")
+                                                : " on host " + it->second.host + " (pid " +
+                                                      std::to_string(it->second.pid) + ")";
+    throw RunError("robot " + confirmed.first + " is already served by " + confirmed.second + where +
+                   " in DDS domain " + std::to_string(participant.domain()) +
+                   "; not starting, so as not to disturb that experiment. Stop it first, or run this one "
+                   "in another domain (--domain) or with other robot ids");
+  };
+  uint32_t seq = 0;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(config.start_check);
+  while (Clock::now() < deadline) {
+    for (const auto& d : robots.take())
+      if (std::find(robot_ids.begin(), robot_ids.end(), d.robot_id) != robot_ids.end()) server_of[d.robot_id] = d.sim_id;
+    for (const auto& n : nodes.take()) known[n.node_id] = n;
+    for (const auto& r : replies.take())
+      if (r.requester_id == asker)
+        for (const auto& [robot, server] : server_of)
+          if (server == r.target_id && confirmed.first.empty()) confirmed = {robot, server};
+    // Refused once the server answered; with its host and pid, if its status comes by the deadline.
+    if (!confirmed.first.empty() && known.count(confirmed.second)) refuse();
+    for (const auto& [robot, server] : server_of) {
+      const auto it = known.find(server);
+      if (it != known.end() && it->second.state == NodeState::stopped) continue;  // it said it ended
+      auto& last = asked[server];
+      if (Clock::now() - last < 200ms) continue;
+      requests.write(ParameterRequest{server, asker, ++seq, ParameterOp::list, "", 0, ""});
+      last = Clock::now();
+    }
+    signal->wait(20ms);
+  }
+  if (!confirmed.first.empty()) refuse();
 }
 
 // One robot as the server sees it: where it lives, its topics, who drives it.

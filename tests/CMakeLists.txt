@@ -99,6 +99,18 @@ lpz_process_test(netem_lossy_cyclone test_netem.LossyLink.test_lossy_cyclone)
 lpz_process_test(netem_lossy_mixed test_netem.LossyLink.test_lossy_mixed)
 lpz_process_test(netem_outage_cyclone test_netem.LossyLink.test_outage_cyclone)
 lpz_process_test(netem_outage_fastdds test_netem.LossyLink.test_outage_fastdds)
+lpz_process_test(netem_outage_mixed test_netem.LossyLink.test_outage_mixed)
+# A laptop that sleeps: an agent, then the sim, stopped for 2 s and continued (loopback).
+lpz_process_test(sleep_agent_fastdds test_sleep.Sleep.test_agent_sleeps_fastdds)
+lpz_process_test(sleep_agent_cyclone test_sleep.Sleep.test_agent_sleeps_cyclone)
+lpz_process_test(sleep_agent_mixed test_sleep.Sleep.test_agent_sleeps_mixed)
+lpz_process_test(sleep_sim_fastdds test_sleep.Sleep.test_sim_sleeps_fastdds)
+lpz_process_test(sleep_sim_cyclone test_sleep.Sleep.test_sim_sleeps_cyclone)
+# A second experiment started by mistake in the same domain: refused, the first undisturbed.
+lpz_process_test(second_sim_fastdds test_second_sim.SecondExperiment.test_same_file_twice_fastdds)
+lpz_process_test(second_sim_cyclone test_second_sim.SecondExperiment.test_same_file_twice_cyclone)
+lpz_process_test(second_sim_mixed test_second_sim.SecondExperiment.test_same_file_twice_mixed)
+lpz_process_test(second_sim_other_id test_second_sim.SecondExperiment.test_another_server_of_the_same_robots)
 # The logger on a full disk and in a read-only folder (a tmpfs and a bind mount in a mount namespace of its own).
 lpz_process_test(storage test_storage.Storage TIMEOUT 300)
 lpz_process_test(storage_second_logger test_storage.SecondLogger TIMEOUT 120)

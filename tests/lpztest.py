@@ -13,6 +13,7 @@ import sqlite3
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 import yaml
@@ -140,6 +141,19 @@ class ProcessTest(unittest.TestCase):
         return sim, agent, logger
 
 
+def seconds_of_day(t=None):
+    """Local time of day in seconds, as the processes' log lines stamp it (HH:MM:SS.mmm)."""
+    t = time.time() if t is None else t
+    lt = time.localtime(t)
+    return lt.tm_hour * 3600 + lt.tm_min * 60 + lt.tm_sec + t % 1
+
+
+def log_seconds(line):
+    """The time of day of a process's log line ("18:52:12.123 [sim0] info: ..."), in seconds."""
+    h, m, s = line.split()[0].split(":")
+    return int(h) * 3600 + int(m) * 60 + float(s)
+
+
 def frames(db, kind, name):
     """(steps, sim_times, value rows) of one source, ordered by step."""
     con = sqlite3.connect(db)
@@ -153,3 +167,53 @@ def frames(db, kind, name):
     times = [r[cols.index("sim_time")] for r in rows]
     value_cols = [i for i, c in enumerate(cols) if c not in ("step", "sim_time")]
     return steps, times, [[r[i] for i in value_cols] for r in rows]
+
+
+def ip(*args):
+    """`ip ARGS`, failing with its message."""
+    r = subprocess.run(["ip"] + list(args), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError(f"ip {' '.join(args)}: {r.stderr.strip()}")
+
+
+class TwoHostsTest(ProcessTest):
+    """Base class: two "hosts", network namespaces made for each test and removed after it, with an
+    interface each (`ifs`) and an address on one subnet (`addr`). `join_hosts` links them, by default
+    with a veth pair; a test of another link overrides it. Needs root (skip the class otherwise).
+    Processes start on a host with `host(i)`'s command prefix and network options."""
+
+    SUBNET = "10.231"  # the first two octets; the third comes from the pid, so parallel tests differ
+    DEVICE = "v"       # interface names: <DEVICE>a<tag>, <DEVICE>b<tag>
+
+    def setUp(self):
+        super().setUp()
+        tag = str(os.getpid() % 100000)
+        self.ns = ["lpzA" + tag, "lpzB" + tag]
+        self.ifs = [self.DEVICE + "a" + tag, self.DEVICE + "b" + tag]
+        subnet = 10 + os.getpid() % 200
+        self.addr = [f"{self.SUBNET}.{subnet}.1", f"{self.SUBNET}.{subnet}.2"]
+        self.addCleanup(self.remove_namespaces)
+        for ns in self.ns:
+            ip("netns", "add", ns)
+        self.join_hosts()
+
+    def join_hosts(self):
+        """A veth pair, one end in each namespace, addressed and up."""
+        ip("link", "add", self.ifs[0], "type", "veth", "peer", "name", self.ifs[1])
+        for ns, dev, addr in zip(self.ns, self.ifs, self.addr):
+            ip("link", "set", dev, "netns", ns)
+            ip("-n", ns, "addr", "add", addr + "/24", "dev", dev)
+            ip("-n", ns, "link", "set", dev, "up")
+            ip("-n", ns, "link", "set", "lo", "up")
+
+    def remove_namespaces(self):
+        for p in self.procs:  # nothing may keep a namespace alive
+            p.kill()
+        for ns in self.ns:
+            subprocess.run(["ip", "netns", "del", ns], capture_output=True)
+
+    def host(self, i):
+        """Command prefix and network options (the `hosts` profile) of host i."""
+        prefix = ["nsenter", "--net=/var/run/netns/" + self.ns[i], "--"]
+        net = ["--network", "hosts", "--interface", self.ifs[i], "--peers", ",".join(self.addr)]
+        return prefix, net

@@ -309,7 +309,7 @@ class Bridge(ProcessTest):
             time.sleep(0.01)
         # Freed as "lost", not "free": the dead agent's last answers may never reach the logger.
         wait_for(lambda: self.drive(probe)["state"] == "lost", 3, "the robot of a dead agent to be freed")
-        self.assertIn("process is gone", self.drive(probe)["message"])
+        self.assertIn("no liveliness within the lease", self.drive(probe)["message"])
 
         agent2 = self.start_agent(path, name="agent2")
         wait_for(lambda: self.drive(probe)["state"] == "driven", 15, "the new agent to attach")

@@ -19,14 +19,12 @@ import sys
 import time
 import unittest
 
-from lpztest import AGENT, LOGGER, LPZ_LOG, SIM, ProcessTest, frames
+from lpztest import AGENT, LOGGER, LPZ_LOG, SIM, TwoHostsTest, frames, ip, log_seconds, seconds_of_day
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 IMPAIRMENT = ["--loss", "5", "--delay", "20", "--jitter", "10", "--reorder", "5"]
-
-
-def ip(*args):
-    subprocess.run(["ip"] + list(args), check=True, capture_output=True, text=True)
+# The motor writer's lease is 0.5 s; the bound leaves room for a loaded machine (the sim checks every 20 ms).
+LOST_WITHIN = 1.5
 
 
 def kernel_netem_error():
@@ -42,7 +40,7 @@ def kernel_netem_error():
 
 
 @unittest.skipUnless(os.geteuid() == 0, "network namespaces need root")
-class LossyLink(ProcessTest):
+class LossyLink(TwoHostsTest):
     @classmethod
     def setUpClass(cls):
         cls.netem_error = kernel_netem_error()
@@ -50,16 +48,10 @@ class LossyLink(ProcessTest):
                f"no kernel netem ({cls.netem_error}): the user-space link tests/netem_link.py")
         print(f"\nlossy link: {how}", file=sys.stderr)
 
-    def setUp(self):
-        super().setUp()
-        tag = str(os.getpid() % 100000)
-        self.ns = ["lpzA" + tag, "lpzB" + tag]
-        self.ifs = ["ta" + tag, "tb" + tag]
-        subnet = 10 + os.getpid() % 200
-        self.addr = [f"10.232.{subnet}.1", f"10.232.{subnet}.2"]
-        self.addCleanup(self.remove_namespaces)
-        for ns in self.ns:
-            ip("netns", "add", ns)
+    SUBNET = "10.232"
+    DEVICE = "t"
+
+    def join_hosts(self):
         # The kernel's netem has not been seen working here, so only the user-space link is used; with
         # netem the same link would be a veth pair with `tc qdisc add dev X root netem loss 5% delay 20ms
         # 10ms reorder 5%` on each end.
@@ -70,17 +62,6 @@ class LossyLink(ProcessTest):
             self.assertLess(time.time(), deadline, self.link.output())
             self.assertIsNone(self.link.proc.poll(), self.link.output())
             time.sleep(0.05)
-
-    def remove_namespaces(self):
-        for p in self.procs:
-            p.kill()
-        for ns in self.ns:
-            subprocess.run(["ip", "netns", "del", ns], capture_output=True)
-
-    def host(self, i):
-        prefix = ["nsenter", "--net=/var/run/netns/" + self.ns[i], "--"]
-        net = ["--network", "hosts", "--interface", self.ifs[i], "--peers", ",".join(self.addr)]
-        return prefix, net
 
     def start_run(self, steps, sim_dds, agent_dds, logger_timeout=5, realtime_factor=0):
         cfg = self.config(steps=steps)
@@ -136,16 +117,20 @@ class LossyLink(ProcessTest):
     def test_lossy_mixed(self):
         self.check_lossy("fastdds", "cyclone")
 
+    # A 2 s outage, longer than the motor writer's 500 ms liveliness lease: the sim must declare the agent
+    # lost within the lease (both vendors; before Fast DDS readers asked for the lease, a Fast DDS sim
+    # noticed only at its participant's 5 s lease and stepped with the last motors meanwhile).
     def test_outage_cyclone(self):
-        self.check_outage("cyclone", "cyclone", 2)
+        self.check_outage("cyclone", "cyclone")
 
     def test_outage_fastdds(self):
-        # Fast DDS notices a writer's lost liveliness only with its participant's lease (5 s, set in
-        # fastdds_participant.cpp), not within the writer's 500 ms: a 2 s outage only makes the sim step
-        # with the last motors after its motor_timeout. 7 s is longer than that lease.
-        self.check_outage("fastdds", "fastdds", 7)
+        self.check_outage("fastdds", "fastdds")
 
-    def check_outage(self, sim_dds, agent_dds, seconds):
+    def test_outage_mixed(self):
+        # A Fast DDS reader (the sim) timing a Cyclone writer (the agent): Cyclone's liveliness messages.
+        self.check_outage("fastdds", "cyclone")
+
+    def check_outage(self, sim_dds, agent_dds, seconds=2):
         # Real time while the robot runs free (at most 100 steps/s): the run must outlast the rediscovery.
         cfg, logger, agent, sim = self.start_run(700, sim_dds, agent_dds, logger_timeout=30, realtime_factor=1)
         deadline = time.time() + 90
@@ -154,12 +139,16 @@ class LossyLink(ProcessTest):
             time.sleep(0.05)
         time.sleep(3)
         os.kill(self.link.proc.pid, signal.SIGUSR1)  # the cable is out
+        pulled = seconds_of_day()
         time.sleep(seconds)
         os.kill(self.link.proc.pid, signal.SIGUSR2)  # and back
         code, steps, values = self.finish(cfg, logger, agent, sim, may_miss_free_span=True)
         out = sim.output()
         self.assertIn("lost agent sox0 of robot sc0", out, "longer than the 500 ms lease: declared lost")
-        lost_at = int(out.split("lost agent sox0 of robot sc0 at step ")[1].split()[0])
+        lost_line = next(l for l in out.splitlines() if "lost agent sox0 of robot sc0" in l)
+        lost_at = int(lost_line.split("lost agent sox0 of robot sc0 at step ")[1].split()[0])
+        latency = log_seconds(lost_line) - pulled
+        self.assertLess(latency, LOST_WITHIN, f"declared lost {latency:.3f} s after the cable was pulled")
         again = re.search(r"agent sox0 drives sc0 from step (\d+)", out.split("lost agent sox0")[1])
         self.assertTrue(again and int(again.group(1)) > lost_at, "the agent drives again once the link is back")
         free = range(lost_at, int(again.group(1)))
@@ -175,12 +164,13 @@ class LossyLink(ProcessTest):
         # A ShortCircuit senses its last motors (step 0: none yet): zero motors, the robot made safe, show as
         # zero sensors.
         zeros = sorted({step for step, v in zip(steps, values) if step > 0 and all(x == 0.0 for x in v)})
-        self.assertTrue(zeros and zeros[0] >= lost_at, (lost_at, zeros[:5]))
+        self.assertTrue(zeros and lost_at <= zeros[0] <= lost_at + 1, (lost_at, zeros[:5]))  # at once
         self.assertLess(zeros[-1], max(steps), "it drives again after the outage")
         # Known: the sensor history the sim's writer replays to the logger once they see each other again
         # (transient local, after the participant lease ran out) is stored a second time: the logger
         # takes steps going back for a restarted server. Counted here, not yet prevented.
-        print(f"{seconds} s outage, {sim_dds} sim, {agent_dds} agent: agent lost at step {lost_at}, zero motors for {len(zeros)} steps, then driven again; "
+        print(f"{seconds} s outage, {sim_dds} sim, {agent_dds} agent: agent declared lost {latency:.3f} s after the "
+              f"cable was pulled, at step {lost_at}, zero motors for {len(zeros)} steps, then driven again; "
               f"{len(steps) - len(set(steps))} sensor rows stored twice (replayed history)", file=sys.stderr)
 
 

@@ -5,48 +5,14 @@ profile (named interface, unicast peers). The test creates the namespaces and
 removes them; nothing touches the machine's real interfaces. Needs root."""
 
 import os
-import subprocess
 import sys
 import unittest
 
-from lpztest import AGENT, LOGGER, SIM, ProcessTest, frames
-
-
-def ip(*args):
-    subprocess.run(["ip"] + list(args), check=True, capture_output=True, text=True)
+from lpztest import AGENT, LOGGER, SIM, TwoHostsTest, frames
 
 
 @unittest.skipUnless(os.geteuid() == 0, "network namespaces need root")
-class TwoHosts(ProcessTest):
-    def setUp(self):
-        super().setUp()
-        tag = str(os.getpid() % 100000)
-        self.ns = ["lpzA" + tag, "lpzB" + tag]
-        self.ifs = ["va" + tag, "vb" + tag]
-        subnet = 10 + os.getpid() % 200
-        self.addr = [f"10.231.{subnet}.1", f"10.231.{subnet}.2"]
-        self.addCleanup(self.remove_namespaces)
-        for ns in self.ns:
-            ip("netns", "add", ns)
-        ip("link", "add", self.ifs[0], "type", "veth", "peer", "name", self.ifs[1])
-        for ns, dev, addr in zip(self.ns, self.ifs, self.addr):
-            ip("link", "set", dev, "netns", ns)
-            ip("-n", ns, "addr", "add", addr + "/24", "dev", dev)
-            ip("-n", ns, "link", "set", dev, "up")
-            ip("-n", ns, "link", "set", "lo", "up")
-
-    def remove_namespaces(self):
-        for p in self.procs:
-            p.kill()
-        for ns in self.ns:
-            subprocess.run(["ip", "netns", "del", ns], capture_output=True)
-
-    def host(self, i):
-        """Command prefix and network options of host i."""
-        prefix = ["nsenter", "--net=/var/run/netns/" + self.ns[i], "--"]
-        net = ["--network", "hosts", "--interface", self.ifs[i], "--peers", ",".join(self.addr)]
-        return prefix, net
-
+class TwoHosts(TwoHostsTest):
     def check(self, sim_dds, agent_dds):
         cfg = self.config(steps=500)
         path = self.write_config(cfg)

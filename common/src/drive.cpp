@@ -44,7 +44,8 @@ std::string describe(const Decision& d, const std::string& robot) {
       return "agent " + d.agent + " stopped: robot " + robot + " is free";
     case Change::lost:
       return "lost agent " + d.agent + " of robot " + robot + " at step " + at +
-             " (no liveliness: its process is gone); zero motors until an agent attaches";
+             " (no liveliness within the lease: its process died, stopped or is cut off); zero motors until an "
+             "agent attaches";
     case Change::released:
       return "robot " + robot + " let agent " + d.agent + " go at step " + at;
     case Change::none:

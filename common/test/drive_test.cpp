@@ -101,8 +101,8 @@ TEST(DriveArbiter, ADriverWhoseMotorWriterLostLivelinessIsLost) {
   EXPECT_EQ(a.state(), DriveState::lost);
   EXPECT_STREQ(event_kind(d.change), "agent_lost");
   EXPECT_EQ(describe(d, "sc0"),
-            "lost agent victim of robot sc0 at step 4 (no liveliness: its process is gone); zero motors until an "
-            "agent attaches");
+            "lost agent victim of robot sc0 at step 4 (no liveliness within the lease: its process died, stopped or "
+            "is cut off); zero motors until an agent attaches");
   EXPECT_FALSE(a.motor_writers(0, 0, 5)) << "free: nobody to lose";
   a.request(ask("heir"), 6);
   EXPECT_EQ(a.state(), DriveState::driven) << "lost is free: anyone may attach";

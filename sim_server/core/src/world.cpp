@@ -163,7 +163,7 @@ std::vector<std::string> joined(std::initializer_list<const std::vector<std::str
 const std::vector<std::string>& default_shell_keys() {
   static const std::vector<std::string> keys{"id",           "mode",          "realtime_factor", "motor_timeout",
                                              "start_timeout", "await_agents", "pose_interval", "on_detach",
-                                             "logger_window", "logger_timeout"};
+                                             "logger_window", "logger_timeout", "start_check"};
   return keys;
 }
 
