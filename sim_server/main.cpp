@@ -78,12 +78,12 @@ int main(int argc, char** argv) {
       }
       if (hosted_logger) hosted.logger = lpz::logger::plan_recording(exp, options.config_path, db_path, "", false);
       auto participant = lpz::dds::Participant::create(exp.vendor, exp.domain, exp.network, config.id);
-      lpz::server::refuse_if_served_elsewhere(*participant, config, robot_ids(worlds));
+      lpz::server::refuse_if_served_elsewhere(*participant, config, robot_ids(worlds), !exp.network.security.enabled);
       lpz::server::Container container(*participant, exp, config, std::move(worlds), std::move(hosted));
       return container.run(lpz::stop_flag());
     }
     auto participant = lpz::dds::Participant::create(exp.vendor, exp.domain, exp.network, config.id);
-    lpz::server::refuse_if_served_elsewhere(*participant, config, robot_ids(worlds));
+    lpz::server::refuse_if_served_elsewhere(*participant, config, robot_ids(worlds), !exp.network.security.enabled);
     lpz::server::SimServer server(*participant, config, std::move(worlds));
     server.run(lpz::stop_flag());
     return 0;

@@ -52,15 +52,18 @@ ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
 
 // The server of a robot answers a parameter request (every server has a ParameterServer and
 // polls it while it runs, waits to start, or waits for motors); a killed one does not, though its
-// NodeStatus and RobotDescription reach us until its participant's lease ends.
+// NodeStatus and RobotDescription reach us until its participant's lease ends. With DDS Security a
+// sim may not publish requests (docs/security.md): then a server whose status says it runs counts,
+// as a robot_bridge's always does (it answers no parameter requests).
 void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfig& config,
-                                const std::vector<std::string>& robot_ids) {
+                                const std::vector<std::string>& robot_ids, bool may_ask) {
   if (config.start_check <= 0) return;
   auto signal = std::make_shared<dds::Signal>();
   auto robots = participant.create_reader<RobotDescription>(topic::kRobots, qos::description(), signal);
   auto nodes = participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal);
   auto replies = participant.create_reader<ParameterReply>(topic::kParameterReplies, qos::commands(), signal);
-  auto requests = participant.create_writer<ParameterRequest>(topic::kParameterRequests, qos::commands());
+  dds::Writer<ParameterRequest> requests;
+  if (may_ask) requests = participant.create_writer<ParameterRequest>(topic::kParameterRequests, qos::commands());
   const std::string asker = "startcheck";
   std::map<std::string, std::string> server_of;  // our robot ids -> the server announcing them
   std::map<std::string, NodeStatus> known;
@@ -81,7 +84,14 @@ void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfi
   while (Clock::now() < deadline) {
     for (const auto& d : robots.take())
       if (std::find(robot_ids.begin(), robot_ids.end(), d.robot_id) != robot_ids.end()) server_of[d.robot_id] = d.sim_id;
-    for (const auto& n : nodes.take()) known[n.node_id] = n;
+    for (const auto& n : nodes.take()) {
+      known[n.node_id] = n;
+      // A bridge answers no parameter requests: its status is taken at its word.
+      const bool by_status = n.role == NodeRole::bridge || (!may_ask && n.role == NodeRole::sim);
+      if (by_status && n.state != NodeState::stopped)
+        for (const auto& [robot, server] : server_of)
+          if (server == n.node_id && confirmed.first.empty()) confirmed = {robot, server};
+    }
     for (const auto& r : replies.take())
       if (r.requester_id == asker)
         for (const auto& [robot, server] : server_of)
@@ -90,7 +100,7 @@ void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfi
     if (!confirmed.first.empty() && known.count(confirmed.second)) refuse();
     for (const auto& [robot, server] : server_of) {
       const auto it = known.find(server);
-      if (it != known.end() && it->second.state == NodeState::stopped) continue;  // it said it ended
+      if (!may_ask || (it != known.end() && it->second.state == NodeState::stopped)) continue;  // it said it ended
       auto& last = asked[server];
       if (Clock::now() - last < 200ms) continue;
       requests.write(ParameterRequest{server, asker, ++seq, ParameterOp::list, "", 0, ""});

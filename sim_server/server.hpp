@@ -42,7 +42,7 @@ struct ServerConfig {
   // longer than logger_timeout, however short the writer history.
   uint32_t logger_window = 256;
   double logger_timeout = 5.0;   // [s] then go on without that logger (its recording gets gaps)
-  double start_check = 1.0;      // [s] listen this long for a server already serving our robots (0: do not)
+  double start_check = 2.0;      // [s] listen this long for a server already serving our robots (0: do not)
 
   // Reads the server's keys of the `sim` section (the worlds are the core's).
   static ServerConfig from_yaml(const config::Node& sim_section);
@@ -52,9 +52,10 @@ struct ServerConfig {
 // the same robot ids) must not disturb the first. Before a server announces anything (its status,
 // its robots), it listens for `config.start_check` seconds to the robots and nodes already there;
 // if a server that answers (a live one: a killed one's announcements outlive it for a moment)
-// serves one of `robot_ids`, it throws RunError naming that server, its host and pid.
+// serves one of `robot_ids`, it throws RunError naming that server, its host and pid. `may_ask`:
+// false with DDS Security, where a sim may not ask (then one whose status says it runs counts).
 void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfig& config,
-                                const std::vector<std::string>& robot_ids);
+                                const std::vector<std::string>& robot_ids, bool may_ask);
 
 // Why a run ended badly; the process exits with code 3 and this message.
 using RunError = lpz::RunError;
