@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <thread>
 
 namespace lpz::server {
@@ -44,7 +45,70 @@ ServerConfig ServerConfig::from_yaml(const config::Node& sim) {
   c.logger_window = static_cast<uint32_t>(window);
   c.logger_timeout = sim.get<double>("logger_timeout", c.logger_timeout);
   if (!(c.logger_timeout > 0)) sim["logger_timeout"].fail("must be > 0 seconds");
+  c.start_check = sim.get<double>("start_check", c.start_check);
+  if (!(c.start_check >= 0 && c.start_check <= 60)) sim["start_check"].fail("must be 0 to 60 seconds (0: no check)");
   return c;
+}
+
+// The server of a robot answers a parameter request (every server has a ParameterServer and
+// polls it while it runs, waits to start, or waits for motors); a killed one does not, though its
+// NodeStatus and RobotDescription reach us until its participant's lease ends. With DDS Security a
+// sim may not publish requests (docs/security.md): then a server whose status says it runs counts,
+// as a robot_bridge's always does (it answers no parameter requests).
+void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfig& config,
+                                const std::vector<std::string>& robot_ids, bool may_ask) {
+  if (config.start_check <= 0) return;
+  auto signal = std::make_shared<dds::Signal>();
+  auto robots = participant.create_reader<RobotDescription>(topic::kRobots, qos::description(), signal);
+  auto nodes = participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal);
+  auto replies = participant.create_reader<ParameterReply>(topic::kParameterReplies, qos::commands(), signal);
+  dds::Writer<ParameterRequest> requests;
+  if (may_ask) requests = participant.create_writer<ParameterRequest>(topic::kParameterRequests, qos::commands());
+  const std::string asker = "startcheck";
+  std::map<std::string, std::string> server_of;  // our robot ids -> the server announcing them
+  std::map<std::string, NodeStatus> known;
+  std::map<std::string, Clock::time_point> asked;  // server -> when we last asked it
+  std::pair<std::string, std::string> confirmed;    // a robot of ours and the live server that serves it
+  auto refuse = [&] {
+    const auto it = known.find(confirmed.second);
+    const std::string where = it == known.end() ? std::string("")
+                                                : " on host " + it->second.host + " (pid " +
+                                                      std::to_string(it->second.pid) + ")";
+    throw RunError("robot " + confirmed.first + " is already served by " + confirmed.second + where +
+                   " in DDS domain " + std::to_string(participant.domain()) +
+                   "; not starting, so as not to disturb that experiment. Stop it first, or run this one "
+                   "in another domain (--domain) or with other robot ids");
+  };
+  uint32_t seq = 0;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(config.start_check);
+  while (Clock::now() < deadline) {
+    for (const auto& d : robots.take())
+      if (std::find(robot_ids.begin(), robot_ids.end(), d.robot_id) != robot_ids.end()) server_of[d.robot_id] = d.sim_id;
+    for (const auto& n : nodes.take()) {
+      known[n.node_id] = n;
+      // A bridge answers no parameter requests: its status is taken at its word.
+      const bool by_status = n.role == NodeRole::bridge || (!may_ask && n.role == NodeRole::sim);
+      if (by_status && n.state != NodeState::stopped)
+        for (const auto& [robot, server] : server_of)
+          if (server == n.node_id && confirmed.first.empty()) confirmed = {robot, server};
+    }
+    for (const auto& r : replies.take())
+      if (r.requester_id == asker)
+        for (const auto& [robot, server] : server_of)
+          if (server == r.target_id && confirmed.first.empty()) confirmed = {robot, server};
+    // Refused once the server answered; with its host and pid, if its status comes by the deadline.
+    if (!confirmed.first.empty() && known.count(confirmed.second)) refuse();
+    for (const auto& [robot, server] : server_of) {
+      const auto it = known.find(server);
+      if (!may_ask || (it != known.end() && it->second.state == NodeState::stopped)) continue;  // it said it ended
+      auto& last = asked[server];
+      if (Clock::now() - last < 200ms) continue;
+      requests.write(ParameterRequest{server, asker, ++seq, ParameterOp::list, "", 0, ""});
+      last = Clock::now();
+    }
+    signal->wait(20ms);
+  }
+  if (!confirmed.first.empty()) refuse();
 }
 
 // One robot as the server sees it: where it lives, its topics, who drives it.
@@ -113,7 +177,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       if (config_.pose_interval > 0 && r->geometry.body_count > 0)
         r->bodies = participant.create_writer<BodyPoses>(topic::bodies(info.id), qos::frames());
       r->bodies_frame.owner_id = info.id;
-      r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::frame_reader(), signal_);
+      r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::motor_reader(), signal_);
       r->x.assign(info.sensor_names.size(), 0.0);
       r->y.assign(info.motor_names.size(), 0.0);
       r->frame.robot_id = info.id;
@@ -224,12 +288,15 @@ bool SimServer::waiting_for_agents() {
   return false;
 }
 
-// An agent that died (SIGKILL, a lost host) is noticed by its motor writer's
-// liveliness (drive::DriveArbiter::motor_writers): within the 500 ms lease the
-// robot is freed with zero motors.
+// An agent that died (SIGKILL, a lost host) or stopped running (SIGSTOP, a
+// suspended machine, a cable pulled) is noticed by its motor writer's liveliness
+// (drive::DriveArbiter::motor_writers): within qos::kDriverLease the robot is
+// freed with zero motors.
 void SimServer::handle_attach_requests() {
-  for (auto& r : robots_)
-    apply(*r, r->drive.motor_writers(r->motors.alive_writers(), r->motors.matched_writers(), step_));
+  woke_up();  // before liveliness is judged
+  if (Clock::now() >= liveliness_judged_from_)
+    for (auto& r : robots_)
+      apply(*r, r->drive.motor_writers(r->motors.alive_writers(), r->motors.matched_writers(), step_));
   for (const auto& req : attach_requests_.take()) {
     for (auto& r : robots_) {
       if (!r->drive.addressed_by(req)) continue;
@@ -431,14 +498,34 @@ void SimServer::take_motors(bool lockstep) {
   }
 }
 
+// The server itself did not run for longer than its agents' lease (SIGSTOP and SIGCONT, a suspended
+// machine): the agents did not fail it. Their liveliness is judged again only a lease after waking
+// (the middleware may time their writers out before it reads the assertions that came meanwhile),
+// a motor wait starts afresh, and real time is kept from now instead of catching up.
+void SimServer::woke_up() {
+  std::chrono::milliseconds slept{0};
+  if (!SleepWatch::process().slept_since(sleeps_seen_, qos::kDriverLease, slept)) return;
+  const std::string text = fmt::format("sim_server did not run for {:.1f} s (stopped, or its machine suspended) "
+                                       "before step {}; its agents are not blamed for it",
+                                       static_cast<double>(slept.count()) / 1000.0, step_);
+  spdlog::warn("{}", text);
+  publish_event("sim_slept", text);
+  woke_at_ = Clock::now();
+  liveliness_judged_from_ = woke_at_ + qos::kDriverLease;
+  pace_origin_ = woke_at_;
+  pace_origin_step_ = step_;
+}
+
 void SimServer::collect_motors() {
   if (!config_.lockstep) {
     take_motors(false);
     return;
   }
-  const auto start = Clock::now();
+  auto start = Clock::now();
   auto last_send = start;
   for (;;) {
+    woke_up();
+    start = std::max(start, woke_at_);  // the time asleep is not the agents' delay
     take_motors(true);
     bool all = true;
     for (const auto& r : robots_) all = all && (!r->drive.driven() || r->answered);
@@ -595,6 +682,7 @@ void SimServer::run(const std::atomic<bool>& stop) {
       continue;
     }
     single_step_ = false;
+    woke_up();
     wait_for_loggers();
     if (stopping()) break;
     publish_sensors();

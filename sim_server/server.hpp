@@ -19,6 +19,7 @@
 #include "lpz/process.hpp"
 #include "lpz/sim/logger_flow.hpp"
 #include "lpz/sim/world.hpp"
+#include "lpz/sleep_watch.hpp"
 #include "lpz/status.hpp"
 #include "lpz/topics.hpp"
 
@@ -41,10 +42,20 @@ struct ServerConfig {
   // longer than logger_timeout, however short the writer history.
   uint32_t logger_window = 256;
   double logger_timeout = 5.0;   // [s] then go on without that logger (its recording gets gaps)
+  double start_check = 2.0;      // [s] listen this long for a server already serving our robots (0: do not)
 
   // Reads the server's keys of the `sim` section (the worlds are the core's).
   static ServerConfig from_yaml(const config::Node& sim_section);
 };
+
+// A second experiment started by mistake in the same domain (the same file twice, another file with
+// the same robot ids) must not disturb the first. Before a server announces anything (its status,
+// its robots), it listens for `config.start_check` seconds to the robots and nodes already there;
+// if a server that answers (a live one: a killed one's announcements outlive it for a moment)
+// serves one of `robot_ids`, it throws RunError naming that server, its host and pid. `may_ask`:
+// false with DDS Security, where a sim may not ask (then one whose status says it runs counts).
+void refuse_if_served_elsewhere(dds::Participant& participant, const ServerConfig& config,
+                                const std::vector<std::string>& robot_ids, bool may_ask);
 
 // Why a run ended badly; the process exits with code 3 and this message.
 using RunError = lpz::RunError;
@@ -85,6 +96,7 @@ class SimServer {
   void take_record_progress();
   void wait_for_loggers();
   void resend_step_zero();
+  void woke_up();
 
   dds::Participant& participant_;
   ServerConfig config_;
@@ -120,6 +132,10 @@ class SimServer {
   uint64_t resends_ = 0;  // sensor frames sent again because no answer came in time
   std::chrono::steady_clock::time_point pace_origin_;
   uint64_t pace_origin_step_ = 0;
+  uint64_t sleeps_seen_ = SleepWatch::process().sleeps().count;  // the sleeps of this process dealt with
+  // After a sleep of ours: the agents' liveliness is not judged until their assertions are in again.
+  std::chrono::steady_clock::time_point liveliness_judged_from_{};
+  std::chrono::steady_clock::time_point woke_at_{};  // the last wake-up from such a sleep
 };
 
 }  // namespace lpz::server
