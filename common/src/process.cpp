@@ -24,6 +24,7 @@ int g_pipe[2] = {-1, -1};  // the handler writes a byte; the watcher thread read
 std::mutex g_mutex;
 std::condition_variable g_stopped;
 bool g_announced = false;  // the watcher has seen the request (under g_mutex)
+bool g_callbacks_ran = false;  // ... and the stop callbacks have run: waiters wake after them (under g_mutex)
 std::vector<std::function<void()>> g_callbacks;
 
 extern "C" void on_signal(int sig) {
@@ -37,7 +38,7 @@ extern "C" void on_signal(int sig) {
   if (g_pipe[1] >= 0) (void)!::write(g_pipe[1], &byte, 1);
 }
 
-// Wakes the waiters and runs the callbacks, once.
+// Runs the callbacks, then wakes the waiters, once: a waiter that wakes can rely on the callbacks having run.
 void announce() {
   std::vector<std::function<void()>> callbacks;
   {
@@ -46,8 +47,12 @@ void announce() {
     g_announced = true;
     callbacks = g_callbacks;
   }
-  g_stopped.notify_all();
   for (const auto& callback : callbacks) callback();
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    g_callbacks_ran = true;
+  }
+  g_stopped.notify_all();
 }
 
 void watch() {
@@ -86,7 +91,7 @@ void request_stop() {
 
 bool wait_for_stop(std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(g_mutex);
-  return g_stopped.wait_for(lock, timeout, [] { return g_announced; });
+  return g_stopped.wait_for(lock, timeout, [] { return g_callbacks_ran; });
 }
 
 void on_stop(std::function<void()> callback) {

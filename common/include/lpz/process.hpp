@@ -44,8 +44,8 @@ class RunError : public ProcessError {
 
 // ---- the stop request ---------------------------------------------------------------------------------
 // The first SIGINT or SIGTERM asks the process to stop: stop_flag() turns
-// true, wait_for_stop() returns and the on_stop() callbacks run (on a thread
-// of their own, not in the signal handler, so they may lock and notify). A
+// true, the on_stop() callbacks run (on a thread of their own, not in the
+// signal handler, so they may lock and notify), then wait_for_stop() returns. A
 // second signal ends the process at once, the way it would without handlers.
 
 // Installs the handlers (once; later calls do nothing).
@@ -57,7 +57,7 @@ bool stop_requested();
 int stop_signal();
 // Asks to stop as a signal would (a quit command, a test).
 void request_stop();
-// Waits up to `timeout` for a stop request; true if one came.
+// Waits up to `timeout` for a stop request and its callbacks; true if one came.
 bool wait_for_stop(std::chrono::milliseconds timeout);
 // Runs `callback` when a stop is requested (at once if one was already): to
 // wake a thread that waits on something else, e.g. a dds::Signal.
