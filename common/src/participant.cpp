@@ -23,9 +23,21 @@ void Signal::set_handler(std::function<void()> handler) {
   std::unique_lock<std::mutex> lock(mutex_);
   handler_idle_.wait(lock, [this] { return !handler_running_; });
   handler_ = std::move(handler);
+  has_handler_.store(static_cast<bool>(handler_), std::memory_order_release);
 }
 
 void Signal::notify() {
+  // Without a handler a ring is a counter and, only if a thread sleeps in wait(), a wake-up: a writer
+  // ringing a busy reader thousands of times a second takes no lock. A waiter counts itself under the
+  // mutex before it checks the counter, so either it sees this ring or we see it (both seq_cst) and
+  // take the mutex, which it holds until it sleeps.
+  if (!has_handler_.load(std::memory_order_acquire)) {
+    generation_.fetch_add(1, std::memory_order_seq_cst);
+    if (waiters_.load(std::memory_order_seq_cst) == 0) return;
+    { std::lock_guard<std::mutex> lock(mutex_); }
+    cv_.notify_all();
+    return;
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   if (handler_) {
     if (handler_running_) {  // re-entered (or another thread): the running call goes once more
@@ -76,7 +88,9 @@ bool Signal::wait(std::chrono::nanoseconds timeout) {
     }
   }
   std::unique_lock<std::mutex> lock(mutex_);
+  waiters_.fetch_add(1, std::memory_order_seq_cst);
   const bool notified = cv_.wait_for(lock, timeout, [this] { return generation_.load() != seen_; });
+  waiters_.fetch_sub(1, std::memory_order_relaxed);
   seen_ = generation_.load();
   return learn(notified);
 }

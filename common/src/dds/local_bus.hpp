@@ -64,10 +64,15 @@ class SampleHistory {
       : keep_last_(qos.history == History::keep_last), depth_(static_cast<std::size_t>(std::max(qos.depth, 1))) {}
 
   // Appends; keep last drops the oldest of the same instance beyond the depth.
-  // The dropped entry's storage is reused for the new one (no allocation once full).
+  // The dropped entry's storage, or that of one taken before, is reused for
+  // the new one: a writer allocates nothing once its readers' queues warmed up.
   template <class Fill>
   void append(const std::string& key, Fill&& fill) {
     Entry recycled{};
+    if (!spare_.empty()) {
+      recycled = std::move(spare_.back());
+      spare_.pop_back();
+    }
     if (keep_last_) {
       std::size_t& count = counts_[key];
       if (count >= depth_) {
@@ -84,7 +89,8 @@ class SampleHistory {
     fill(recycled);
     entries_.push_back(std::move(recycled));
   }
-  // Removes and returns up to max (0 = all) of the oldest entries.
+  // Removes up to max (0 = all) of the oldest entries, handing each to `out`
+  // (which copies what it needs: the entry's storage stays for a later append).
   template <class Out>
   std::size_t take(std::size_t max, Out&& out) {
     std::size_t n = 0;
@@ -94,7 +100,8 @@ class SampleHistory {
         auto c = counts_.find(e.key);
         if (--c->second == 0) counts_.erase(c);
       }
-      out(std::move(e));
+      out(static_cast<const Entry&>(e));
+      if (spare_.size() < kMaxSpare) spare_.push_back(std::move(e));
       entries_.pop_front();
       ++n;
     }
@@ -106,7 +113,12 @@ class SampleHistory {
  private:
   bool keep_last_;
   std::size_t depth_;
+  // Taken entries kept for reuse, so that a sample's buffers are allocated and
+  // freed by the thread that takes it, not by the writer's (a free in another
+  // thread than the allocation's is what made malloc costly here).
+  static constexpr std::size_t kMaxSpare = 1024;
   std::deque<Entry> entries_;
+  std::vector<Entry> spare_;
   std::map<std::string, std::size_t> counts_;  // entries per instance (keep last)
 };
 
@@ -131,7 +143,7 @@ class LocalReaderState {
   }
   std::size_t take(std::vector<T>& out, std::size_t max) {
     std::lock_guard<std::mutex> lock(mutex_);
-    return queue_.take(max, [&](Sample<T>&& s) { out.push_back(std::move(s.value)); });
+    return queue_.take(max, [&](const Sample<T>& s) { out.push_back(s.value); });
   }
 
   const Qos qos;

@@ -72,6 +72,8 @@ class Signal {
   std::condition_variable cv_;
   std::condition_variable handler_idle_;
   std::function<void()> handler_;
+  std::atomic<bool> has_handler_{false};  // notify()'s fast path: no handler, so no lock needed
+  std::atomic<int> waiters_{0};           // threads in wait()'s sleep: only then does notify() wake anyone
   bool handler_running_ = false;
   bool handler_again_ = false;  // notified while the handler ran: run it once more
   std::atomic<uint64_t> generation_{0};
