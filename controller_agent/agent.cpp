@@ -20,7 +20,8 @@ Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<
       signal_(std::make_shared<dds::Signal>()),
       robots_(participant.create_reader<RobotDescription>(topic::kRobots, qos::description(), signal_)),
       drive_(participant.create_reader<DriveStatus>(topic::kDrive, qos::description(), signal_)),
-      nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
+      nodes_signal_(std::make_shared<dds::Signal>()),
+      nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), nodes_signal_)),
       attach_(participant.create_writer<AttachRequest>(topic::kAttach, qos::description())),
       internals_description_(participant.create_writer<InternalsDescription>(topic::kAgents, qos::description())),
       events_(participant.create_writer<Event>(topic::kEvents, qos::events())),
@@ -30,9 +31,35 @@ Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<
     log_->warn("{}", text);
     publish_event("controller", text);
   };
+  nodes_signal_->set_handler([this] { on_node_status(); });
+  nodes_signal_->notify();  // the statuses that came before the handler
 }
 
-Agent::~Agent() = default;
+Agent::~Agent() { nodes_signal_->set_handler(nullptr); }
+
+// Every node publishes its status four times a second. Waking our thread for
+// each (fifty agents in one process: fifty threads woken at every status of
+// any node) starved the process's stepping, so this handler (in the writer's
+// or the middleware's thread, the only one that takes from nodes_) keeps the
+// newest status of each server and wakes our thread only when a server
+// appears or changes its state or incarnation; its step counts do not matter here.
+void Agent::on_node_status() {
+  nodes_inbox_.clear();
+  nodes_.take(nodes_inbox_);
+  bool wake = false;
+  {
+    std::lock_guard<std::mutex> lock(nodes_mutex_);
+    for (auto& n : nodes_inbox_) {
+      if (n.role != NodeRole::sim && n.role != NodeRole::bridge) continue;
+      auto [it, first] = servers_.try_emplace(n.node_id);
+      const NodeStatus& before = it->second.status;
+      wake = wake || first || before.state != n.state || before.host != n.host || before.pid != n.pid;
+      it->second.status = std::move(n);
+      it->second.unread = true;
+    }
+  }
+  if (wake) signal_->notify();
+}
 
 void Agent::publish_event(const std::string& kind, const std::string& text) {
   events_.write(Event{config_.id, steps_, 0.0, kind, text, ""});
@@ -182,7 +209,16 @@ void Agent::take_poses() {
 // Also notices a new incarnation of the server (another pid or host): it
 // counts steps from 0 again, so our memory of answered steps is void.
 bool Agent::sim_stopped() {
-  for (const auto& n : nodes_.take()) {
+  std::vector<NodeStatus> news;
+  {
+    std::lock_guard<std::mutex> lock(nodes_mutex_);
+    for (auto& [id, server] : servers_)
+      if (server.unread) {
+        news.push_back(server.status);
+        server.unread = false;
+      }
+  }
+  for (const auto& n : news) {
     if ((n.role != NodeRole::sim && n.role != NodeRole::bridge) || n.node_id != robot_.sim_id) continue;
     const std::string incarnation = n.host + ":" + std::to_string(n.pid);
     if (!sim_incarnation_.empty() && incarnation != sim_incarnation_) {

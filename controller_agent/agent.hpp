@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -71,6 +72,7 @@ class Agent {
   void request_attach();
   std::vector<Parameter> parameters() const;
   bool sim_stopped();
+  void on_node_status();
   void publish_event(const std::string& kind, const std::string& text);
 
   dds::Participant& participant_;
@@ -79,6 +81,7 @@ class Agent {
   std::shared_ptr<dds::Signal> signal_;
   dds::Reader<RobotDescription> robots_;
   dds::Reader<DriveStatus> drive_;
+  std::shared_ptr<dds::Signal> nodes_signal_;  // the node-status reader's: its handler keeps the servers' statuses
   dds::Reader<NodeStatus> nodes_;
   dds::Writer<AttachRequest> attach_;
   dds::Writer<InternalsDescription> internals_description_;
@@ -99,6 +102,13 @@ class Agent {
   Eigen::VectorXd x_, y_, internals_values_;
   std::vector<SensorFrame> inbox_;
   std::shared_ptr<dds::Signal> sensor_signal_;  // the sensor reader's: its handler answers
+  struct ServerStatus {
+    NodeStatus status;
+    bool unread = false;
+  };
+  std::mutex nodes_mutex_;  // servers_: the node-status handler vs our thread
+  std::map<std::string, ServerStatus> servers_;  // the newest status of each server or bridge
+  std::vector<NodeStatus> nodes_inbox_;          // the handler's reused buffer
   std::mutex step_mutex_;        // the controller and the answer state: middleware thread vs ours
   std::atomic<bool> answering_{false};  // ready: the handler answers frames
   bool finish_pending_ = false;  // a step acted on, not yet learned
