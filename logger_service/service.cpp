@@ -64,6 +64,17 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
 
 LoggerService::~LoggerService() = default;
 
+void LoggerService::add_stream(std::unique_ptr<Stream> s) {
+  streams_named_[s->name].push_back(s.get());
+  streams_.push_back(std::move(s));
+}
+
+const std::vector<LoggerService::Stream*>& LoggerService::streams_named(const std::string& name) const {
+  static const std::vector<Stream*> none;
+  const auto it = streams_named_.find(name);
+  return it == streams_named_.end() ? none : it->second;
+}
+
 void LoggerService::discover() {
   for (const auto& d : drive_.take()) {
     const std::string previous_driver = driver_[d.robot_id];
@@ -75,8 +86,8 @@ void LoggerService::discover() {
       spans.push_back(log::DriveSpan{d.step, driven, died, d.agent_id});
       // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
       double period = 0.01;
-      for (const auto& s : streams_)
-        if (s->kind == "sensors" && s->name == d.robot_id) period = s->control_period;
+      for (const Stream* s : streams_named(d.robot_id))
+        if (s->kind == "sensors") period = s->control_period;
       store_.add_event(run_, d.robot_id, d.step, static_cast<double>(d.step) * period,
                        died ? log::kDriverDiedEvent : log::kDriverEvent, died ? previous_driver : d.agent_id);
     }
@@ -87,7 +98,7 @@ void LoggerService::discover() {
     lockstep_[d.robot_id] = d.lockstep;
     sims_[d.sim_id] = true;
     bool known = false;
-    for (const auto& s : streams_) known = known || (s->kind == "sensors" && s->name == d.robot_id);
+    for (const Stream* s : streams_named(d.robot_id)) known = known || s->kind == "sensors";
     if (known) continue;
     auto sensors = std::make_unique<Stream>();
     sensors->kind = "sensors";
@@ -107,15 +118,15 @@ void LoggerService::discover() {
     pose->name = pose->robot = d.robot_id;
     pose->source = -1;
     pose->pose = participant_.create_reader<RobotPose>(topic::pose(d.robot_id), qos::frame_reader(), signal_);
-    streams_.push_back(std::move(pose));
+    add_stream(std::move(pose));
     spdlog::info("recording robot {} ({}, {} sensors, {} motors) of {}", d.robot_id, d.kind, d.sensor_names.size(),
                  d.motor_names.size(), d.sim_id);
-    streams_.push_back(std::move(sensors));
-    streams_.push_back(std::move(motors));
+    add_stream(std::move(sensors));
+    add_stream(std::move(motors));
   }
   for (const auto& d : agents_.take()) {
     bool known = false;
-    for (const auto& s : streams_) known = known || (s->kind == "internals" && s->name == d.agent_id);
+    for (const Stream* s : streams_named(d.agent_id)) known = known || s->kind == "internals";
     if (known) continue;
     auto s = std::make_unique<Stream>();
     s->kind = "internals";
@@ -127,7 +138,7 @@ void LoggerService::discover() {
         participant_.create_reader<InternalsFrame>(topic::internals(d.agent_id), qos::frame_reader(), signal_);
     spdlog::info("recording {} internals of agent {} ({} on {})", d.names.size(), d.agent_id, d.controller,
                  d.robot_id);
-    streams_.push_back(std::move(s));
+    add_stream(std::move(s));
   }
   for (const auto& n : nodes_.take())
     if (n.role == NodeRole::sim || n.role == NodeRole::bridge) note_sim(n);  // both serve robots
@@ -167,7 +178,7 @@ void LoggerService::add_bodies_stream(const std::string& kind, const std::string
                                 options);
   s->bodies = participant_.create_reader<BodyPoses>(topic_name, qos::frame_reader(), signal_);
   spdlog::info("recording the poses of {} bodies of {}", body_count, name);
-  streams_.push_back(std::move(s));
+  add_stream(std::move(s));
 }
 
 // With poses on, a robot's scene is ready once its and its world's geometry are known and the readers of
@@ -178,8 +189,9 @@ bool LoggerService::scene_ready(const std::string& robot) {
   if (g == robot_geometry_.end()) return false;
   const std::string world = log::world_bodies_name(g->second.sim_id, g->second.world);
   if (!world_bodies_.count(world)) return false;
-  for (const auto& s : streams_)
-    if (s->bodies && (s->name == robot || s->name == world) && s->bodies.matched_writers() == 0) return false;
+  for (const auto& name : {robot, world})
+    for (const Stream* s : streams_named(name))
+      if (s->bodies && s->bodies.matched_writers() == 0) return false;
   return true;
 }
 
@@ -203,15 +215,17 @@ void LoggerService::announce_readiness() {
     const auto driver = driver_.find(robot);
     if (driver == driver_.end()) continue;  // not knowing the driver, we would not know to wait for its motors
     const bool driven = !driver->second.empty();
-    for (const auto& s : streams_) {
-      if (s->kind == "sensors" && s->name == robot) ok = ok && s->sensors.matched_writers() > 0;
-      if (s->kind == "motors" && s->name == robot && driven) ok = ok && s->motors.matched_writers() > 0;
-      if (s->kind == "pose" && s->name == robot && pose_interval_[robot] > 0) ok = ok && s->pose.matched_writers() > 0;
-      if (s->kind == "internals" && driven && s->name == driver->second) {
-        have_internals = true;
-        ok = ok && s->internals.matched_writers() > 0;
-      }
+    for (const Stream* s : streams_named(robot)) {
+      if (s->kind == "sensors") ok = ok && s->sensors.matched_writers() > 0;
+      if (s->kind == "motors" && driven) ok = ok && s->motors.matched_writers() > 0;
+      if (s->kind == "pose" && pose_interval_[robot] > 0) ok = ok && s->pose.matched_writers() > 0;
     }
+    if (driven)
+      for (const Stream* s : streams_named(driver->second))
+        if (s->kind == "internals") {
+          have_internals = true;
+          ok = ok && s->internals.matched_writers() > 0;
+        }
     if (ok && (!driven || have_internals) && scene_ready(robot)) {
       ready.push_back(robot);
       drivers.push_back(driver->second);
@@ -308,8 +322,8 @@ void LoggerService::publish_progress() {
     bool have_sensors = false;
     const auto driver = driver_.find(robot);
     const bool driven = driver != driver_.end() && !driver->second.empty();
-    for (const auto& s : streams_) {
-      if (s->name != robot || !s->last_step) continue;
+    for (const Stream* s : streams_named(robot)) {
+      if (!s->last_step) continue;
       if (s->kind == "sensors") have_sensors = true;
       else if (s->kind != "motors" || !driven || now - s->last_taken > 1s) continue;
       step = step ? std::min(*step, *s->last_step) : *s->last_step;

@@ -93,6 +93,11 @@ class LoggerService {
   dds::Writer<RecordProgress> progress_writer_;
   StatusPublisher status_;
   std::vector<std::unique_ptr<Stream>> streams_;
+  // The streams by name (a robot's sensors, motors, pose and bodies; an agent's internals; a world's
+  // bodies): readiness and progress look at a robot's few streams, not at every robot's.
+  std::map<std::string, std::vector<Stream*>> streams_named_;
+  void add_stream(std::unique_ptr<Stream> s);
+  const std::vector<Stream*>& streams_named(const std::string& name) const;
   std::map<std::string, Progress> progress_;  // robot id -> what we last published
   std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
   std::map<std::string, std::string> driver_;     // robot id -> agent driving it
