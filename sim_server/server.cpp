@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <thread>
 
@@ -533,6 +534,12 @@ void SimServer::wait_for_loggers() {
   logger_wait_s_ += std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+static double cpu_seconds(clockid_t clock) {
+  timespec t{};
+  clock_gettime(clock, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void SimServer::run(const std::atomic<bool>& stop) {
   stop_ = &stop;
   announce();
@@ -557,6 +564,7 @@ void SimServer::run(const std::atomic<bool>& stop) {
         for (const auto& r : robots_)
           if (r->description.robot_id == robot) logger_flow_.expect(n.node_id, robot, Clock::now());
   const auto t0 = Clock::now();
+  const double cpu0 = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID), thread_cpu0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
   auto last_housekeeping = Clock::now() - 1s;
   while (!stopping() && (config_.steps == 0 || step_ < config_.steps)) {
     // Attach requests, commands, parameters, liveliness: every 5 ms, not every
@@ -583,9 +591,12 @@ void SimServer::run(const std::atomic<bool>& stop) {
     pace();
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  // CPU time, unlike wall time, hardly depends on what else the host runs: the benchmarks compare it.
   spdlog::info("done: {} steps in {:.3f} s ({:.0f} steps/s), {} motor timeouts, {} resent frames, waited {:.2f} s for "
-               "loggers ({} steps)", step_, wall, wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_,
-               resends_, logger_wait_s_, logger_waits_);
+               "loggers ({} steps), CPU {:.3f} s in the process, {:.3f} s in the stepping thread", step_, wall,
+               wall > 0 ? static_cast<double>(step_) / wall : 0.0, motor_timeouts_, resends_, logger_wait_s_,
+               logger_waits_, cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0,
+               cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - thread_cpu0);
   publish_event("run_end", std::to_string(step_) + " steps");
   status_.progress(step_);
   status_.set_state(NodeState::stopped);
