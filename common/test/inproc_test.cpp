@@ -13,6 +13,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "dds/local_bus.hpp"
 #include "lpz/dds/participant.hpp"
@@ -305,6 +306,72 @@ TEST(Signal, ANotifyFromItsOwnHandlerRunsItAgainInsteadOfDeadlocking) {
   EXPECT_EQ(calls, 5);
   EXPECT_TRUE(s.wait(0ms));
   s.set_handler({});
+}
+
+// Without a handler a notify takes no lock and wakes only a sleeping waiter: a ring
+// before the wait is kept, and a waiter asleep in another thread is woken, every time.
+TEST(Signal, ARingWithoutAWaiterIsKeptAndASleepingWaiterIsWoken) {
+  Signal s;
+  s.notify();
+  EXPECT_TRUE(s.wait(0ms));   // kept for the next wait
+  EXPECT_FALSE(s.wait(0ms));  // and counted once
+  for (int round = 0; round < 200; ++round) {
+    std::atomic<bool> woken{false};
+    std::thread waiter([&] { woken = s.wait(10s); });
+    std::this_thread::sleep_for(round % 2 ? 0ms : 1ms);  // sometimes before it sleeps, sometimes after
+    const auto start = std::chrono::steady_clock::now();
+    s.notify();
+    waiter.join();
+    ASSERT_TRUE(woken) << "round " << round;
+    ASSERT_LT(std::chrono::steady_clock::now() - start, 5s) << "round " << round << ": the ring was lost";
+  }
+}
+
+struct Entry {
+  std::string key;
+  std::vector<double> value;
+};
+
+// A queue reuses the slots of taken entries: whatever an older, larger sample
+// left in a slot, each sample comes out as it went in, in order, across the
+// ring's wrap-around and growth.
+TEST(SampleHistory, KeepAllHandsOutEverySampleInOrderWhileItsSlotsAreReused) {
+  detail::SampleHistory<Entry> q(Qos{}.keep_all());
+  std::vector<std::vector<double>> in, out;
+  int next = 0;
+  for (int round = 0; round < 50; ++round) {
+    for (int i = 0; i < round % 7 + 1; ++i, ++next) {  // bursts of 1..7: the ring wraps and grows
+      std::vector<double> v(static_cast<std::size_t>((next * 5) % 11), next);  // 0..10 values, sizes vary
+      in.push_back(v);
+      q.append("k", [&](Entry& e) { e.value = v; });
+    }
+    q.take(round % 3 == 0 ? 0 : 2, [&](const Entry& e) { out.push_back(e.value); });
+  }
+  q.take(0, [&](const Entry& e) { out.push_back(e.value); });
+  EXPECT_EQ(q.size(), 0u);
+  EXPECT_EQ(out, in);
+}
+
+TEST(SampleHistory, KeepLastDropsTheOldestOfTheSameInstanceOnly) {
+  detail::SampleHistory<Entry> q(Qos{}.keep_last(2));
+  auto put = [&](const std::string& key, double v) { q.append(key, [&](Entry& e) { e.value = {v}; }); };
+  put("a", 1);
+  put("b", 2);
+  put("a", 3);
+  put("a", 4);  // drops a:1 (the front)
+  put("b", 5);
+  put("b", 6);  // drops b:2 (in the middle)
+  std::vector<std::pair<std::string, double>> got;
+  q.take(0, [&](const Entry& e) { got.emplace_back(e.key, e.value.at(0)); });
+  const std::vector<std::pair<std::string, double>> want{{"a", 3}, {"a", 4}, {"b", 5}, {"b", 6}};
+  EXPECT_EQ(got, want);
+  put("a", 7);  // counts start again after a take
+  put("a", 8);
+  put("a", 9);
+  got.clear();
+  q.take(0, [&](const Entry& e) { got.emplace_back(e.key, e.value.at(0)); });
+  const std::vector<std::pair<std::string, double>> want2{{"a", 8}, {"a", 9}};
+  EXPECT_EQ(got, want2);
 }
 
 }  // namespace

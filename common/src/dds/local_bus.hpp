@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -55,6 +54,45 @@ LPZ_ALL_TOPIC_TYPES(LPZ_KEY_OF)
 
 // ---- a history: keep last `depth` per instance, or keep all -----------------------------
 
+// A FIFO of entries in a ring of slots that keep their storage: an entry popped
+// or erased leaves its buffers in its slot, and the next push into that slot
+// assigns into them. So a writer that copies samples into its readers' queues
+// allocates nothing once they are warm (a std::deque allocated a block every
+// few samples, freed by the reader's thread), and a sample's own buffers are
+// allocated and freed by the thread that takes it, never the writer's.
+template <class Entry>
+class SlotRing {
+ public:
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  Entry& operator[](std::size_t i) { return slots_[(head_ + i) % slots_.size()]; }
+  const Entry& operator[](std::size_t i) const { return slots_[(head_ + i) % slots_.size()]; }
+  // The slot after the last entry, holding what an earlier entry left there; it becomes the last.
+  Entry& push_back_slot() {
+    if (size_ == slots_.size()) grow();
+    return (*this)[size_++];
+  }
+  void pop_front() {
+    head_ = (head_ + 1) % slots_.size();
+    --size_;
+  }
+  // Removes entry i; its slot moves to just after the (new) last entry.
+  void erase(std::size_t i) {
+    for (std::size_t j = i; j + 1 < size_; ++j) std::swap((*this)[j], (*this)[j + 1]);
+    --size_;
+  }
+
+ private:
+  void grow() {
+    std::vector<Entry> bigger(std::max<std::size_t>(4, 2 * slots_.size()));
+    for (std::size_t i = 0; i < slots_.size(); ++i) bigger[i] = std::move((*this)[i]);
+    slots_ = std::move(bigger);
+    head_ = 0;
+  }
+  std::vector<Entry> slots_;
+  std::size_t head_ = 0, size_ = 0;
+};
+
 // Keep all is unbounded here (as Cyclone's): a reader that does not take grows
 // rather than loses samples; the servers' flow control bounds how far loggers lag.
 template <class Entry>
@@ -64,62 +102,61 @@ class SampleHistory {
       : keep_last_(qos.history == History::keep_last), depth_(static_cast<std::size_t>(std::max(qos.depth, 1))) {}
 
   // Appends; keep last drops the oldest of the same instance beyond the depth.
-  // The dropped entry's storage, or that of one taken before, is reused for
-  // the new one: a writer allocates nothing once its readers' queues warmed up.
+  // `fill` assigns the sample into an entry that may hold an older one's buffers.
   template <class Fill>
   void append(const std::string& key, Fill&& fill) {
-    Entry recycled{};
-    if (!spare_.empty()) {
-      recycled = std::move(spare_.back());
-      spare_.pop_back();
-    }
     if (keep_last_) {
-      std::size_t& count = counts_[key];
+      std::size_t& count = count_of(key);
       if (count >= depth_) {
-        auto it = entries_.begin();
-        while (it->key != key) ++it;  // the oldest of this instance (the front for one instance)
-        recycled = std::move(*it);
-        if (it == entries_.begin()) entries_.pop_front();
-        else entries_.erase(it);
+        std::size_t i = 0;
+        while (entries_[i].key != key) ++i;  // the oldest of this instance (the front for one instance)
+        if (i == 0) entries_.pop_front();
+        else entries_.erase(i);
         --count;
       }
       ++count;
     }
-    recycled.key = key;
-    fill(recycled);
-    entries_.push_back(std::move(recycled));
+    Entry& e = entries_.push_back_slot();
+    e.key = key;
+    fill(e);
   }
-  // Removes up to max (0 = all) of the oldest entries, handing each to `out`
-  // (which copies what it needs: the entry's storage stays for a later append).
+  // Removes up to max (0 = all) of the oldest entries, handing each to `out`,
+  // which copies what it needs (the entry's storage stays for a later append).
   template <class Out>
   std::size_t take(std::size_t max, Out&& out) {
     std::size_t n = 0;
     while (!entries_.empty() && (max == 0 || n < max)) {
-      Entry& e = entries_.front();
+      const Entry& e = entries_[0];
       if (keep_last_) {
         auto c = counts_.find(e.key);
-        if (--c->second == 0) counts_.erase(c);
+        if (--c->second == 0) {
+          if (last_count_ == &*c) last_count_ = nullptr;
+          counts_.erase(c);
+        }
       }
-      out(static_cast<const Entry&>(e));
-      if (spare_.size() < kMaxSpare) spare_.push_back(std::move(e));
+      out(e);
       entries_.pop_front();
       ++n;
     }
     return n;
   }
-  std::deque<Entry>& entries() { return entries_; }
-  const std::deque<Entry>& entries() const { return entries_; }
+  template <class Visit>
+  void for_each(Visit&& visit) {
+    for (std::size_t i = 0; i < entries_.size(); ++i) visit(entries_[i]);
+  }
+  std::size_t size() const { return entries_.size(); }
 
  private:
+  // The count of an instance; a writer of one instance asks for the same key every time.
+  std::size_t& count_of(const std::string& key) {
+    if (last_count_ == nullptr || last_count_->first != key) last_count_ = &*counts_.try_emplace(key).first;
+    return last_count_->second;
+  }
   bool keep_last_;
   std::size_t depth_;
-  // Taken entries kept for reuse, so that a sample's buffers are allocated and
-  // freed by the thread that takes it, not by the writer's (a free in another
-  // thread than the allocation's is what made malloc costly here).
-  static constexpr std::size_t kMaxSpare = 1024;
-  std::deque<Entry> entries_;
-  std::vector<Entry> spare_;
+  SlotRing<Entry> entries_;
   std::map<std::string, std::size_t> counts_;  // entries per instance (keep last)
+  std::pair<const std::string, std::size_t>* last_count_ = nullptr;  // the last one asked for
 };
 
 template <class T>
@@ -187,7 +224,7 @@ class LocalTopic {
         if (!qos_compatible(writer->qos, reader->qos)) continue;
         std::lock_guard<std::mutex> wlock(writer->mutex);
         if (reader->qos.durability == Durability::transient_local)
-          for (const auto& s : writer->history.entries()) reader->push(s.key, s.value);
+          writer->history.for_each([&](const Sample<T>& s) { reader->push(s.key, s.value); });
         auto list = std::make_shared<ReaderList<T>>(*writer->readers);
         list->push_back(reader);
         writer->readers = std::move(list);
@@ -317,11 +354,11 @@ class LocalWriter final : public AnyWriter {
   }
   // A remote reader appeared: it gets what it missed of the kept history.
   void replay_history() {
-    for (auto& s : state_->history.entries())
-      if (!s.on_wire) {
-        remote_->write(&s.value);
-        s.on_wire = true;
-      }
+    state_->history.for_each([&](Sample<T>& s) {
+      if (s.on_wire) return;
+      remote_->write(&s.value);
+      s.on_wire = true;
+    });
   }
 
   std::shared_ptr<LocalTopic<T>> topic_;
