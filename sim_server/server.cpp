@@ -582,7 +582,10 @@ void SimServer::run(const std::atomic<bool>& stop) {
     single_step_ = false;
     wait_for_loggers();
     if (stopping()) break;
-    publish_sensors();
+    {
+      dds::DeliveryBatch batch;  // the loggers in this process wake once for the step's frames
+      publish_sensors();
+    }
     collect_motors();
     apply_motors();
     for (auto& w : worlds_) w->step();

@@ -66,8 +66,38 @@ void Signal::notify() {
   cv_.notify_all();
 }
 
+namespace {
+// The signals a thread's open DeliveryBatch holds back (few: the readers' threads' shared ones).
+struct HeldRings {
+  int depth = 0;
+  std::vector<std::shared_ptr<Signal>> signals;
+  void ring() {
+    std::vector<std::shared_ptr<Signal>> now;
+    now.swap(signals);
+    for (auto& s : now) s->notify();
+  }
+};
+thread_local HeldRings held_rings;
+}  // namespace
+
+DeliveryBatch::DeliveryBatch() { ++held_rings.depth; }
+DeliveryBatch::~DeliveryBatch() {
+  if (--held_rings.depth == 0) held_rings.ring();
+}
+
+void detail::ring_local(const std::shared_ptr<Signal>& signal) {
+  if (held_rings.depth == 0 || signal->has_handler()) {
+    signal->notify();
+    return;
+  }
+  for (const auto& s : held_rings.signals)
+    if (s == signal) return;
+  held_rings.signals.push_back(signal);
+}
+
 bool Signal::wait(std::chrono::nanoseconds timeout) {
   using Clock = std::chrono::steady_clock;
+  if (!held_rings.signals.empty()) held_rings.ring();  // waiting inside a batch: what it held goes first
   const auto start = Clock::now();
   auto learn = [&](bool notified) {
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();

@@ -282,6 +282,33 @@ TEST_P(InprocParticipant, WritersInTwoThreadsWhileReadersComeAndGo) {
   }
 }
 
+// In a DeliveryBatch the sample is in the local reader's queue when write()
+// returns; only the reader's wake-up waits for the batch to close.
+TEST_P(InprocParticipant, ADeliveryBatchHoldsBackTheWakeUpNotTheSample) {
+  auto p = participant(10, "p");
+  auto reader = p->create_reader<SensorFrame>(topic::sensors("db"), qos::frame_reader());
+  auto writer = p->create_writer<SensorFrame>(topic::sensors("db"), qos::frames());
+  auto rung_elsewhere = [&] {  // another thread's wait: ours would ring what the batch holds
+    bool rung = false;
+    std::thread t([&] { rung = reader.wait(0ms); });
+    t.join();
+    return rung;
+  };
+  while (rung_elsewhere()) {}  // the rings of matching
+  std::vector<SensorFrame> got;
+  {
+    DeliveryBatch batch;
+    for (uint64_t k = 0; k < 3; ++k) writer.write(frame("db", k));
+    EXPECT_EQ(reader.take(got), 3u);
+    EXPECT_FALSE(rung_elsewhere()) << "woken inside the batch";
+  }
+  EXPECT_TRUE(rung_elsewhere()) << "not woken when the batch closed";
+  EXPECT_FALSE(rung_elsewhere()) << "woken more than once";
+  writer.write(frame("db", 3));  // without a batch: at once
+  EXPECT_TRUE(rung_elsewhere());
+  EXPECT_EQ(reader.take(got), 1u);
+}
+
 INSTANTIATE_TEST_SUITE_P(Vendors, InprocParticipant,
                          testing::Values(Case{Vendor::fastdds, 124}, Case{Vendor::cyclone, 124}), name_of);
 
@@ -325,6 +352,42 @@ TEST(Signal, ARingWithoutAWaiterIsKeptAndASleepingWaiterIsWoken) {
     ASSERT_TRUE(woken) << "round " << round;
     ASSERT_LT(std::chrono::steady_clock::now() - start, 5s) << "round " << round << ": the ring was lost";
   }
+}
+
+TEST(DeliveryBatch, HoldsRingsUntilTheOutermostBatchClosesAndRunsHandlersAtOnce) {
+  auto plain = std::make_shared<Signal>();
+  auto handled = std::make_shared<Signal>();
+  int handler_calls = 0;
+  handled->set_handler([&] { ++handler_calls; });
+  auto rung_elsewhere = [&] {
+    bool rung = false;
+    std::thread t([&] { rung = plain->wait(0ms); });
+    t.join();
+    return rung;
+  };
+  {
+    DeliveryBatch outer;
+    {
+      DeliveryBatch inner;
+      detail::ring_local(plain);
+      detail::ring_local(plain);
+      detail::ring_local(handled);
+      EXPECT_EQ(handler_calls, 1) << "a handler waits for no batch";
+    }
+    EXPECT_FALSE(rung_elsewhere()) << "an inner batch closing rang";
+  }
+  EXPECT_TRUE(rung_elsewhere()) << "the outer batch closing did not ring";
+  EXPECT_FALSE(rung_elsewhere()) << "two rings in a batch woke twice";
+  detail::ring_local(plain);  // no batch: at once
+  EXPECT_TRUE(rung_elsewhere());
+  handled->set_handler({});
+}
+
+TEST(DeliveryBatch, AWaitInsideABatchRingsWhatItHeldFirst) {
+  auto s = std::make_shared<Signal>();
+  DeliveryBatch batch;
+  detail::ring_local(s);
+  EXPECT_TRUE(s->wait(0ms));
 }
 
 struct Entry {

@@ -333,7 +333,7 @@ class LocalWriter final : public AnyWriter {
       readers = state_->readers;
     }
     for (auto& reader : *readers) reader->push(key, sample);
-    for (auto& reader : *readers) reader->signal->notify();
+    for (auto& reader : *readers) ring_local(reader->signal);
   }
   // Local readers are delivered to at write(): only remote ones may lag.
   bool wait_for_acks(std::chrono::milliseconds timeout) override { return remote_->wait_for_acks(timeout); }

@@ -66,6 +66,7 @@ class Signal {
   // instead of blocking. An empty handler removes it; set_handler returns once
   // no call is running (so never call it from the handler itself).
   void set_handler(std::function<void()> handler);
+  bool has_handler() const { return has_handler_.load(std::memory_order_acquire); }
 
  private:
   std::mutex mutex_;  // guards the handler's state; waiters sleep on it
@@ -89,6 +90,23 @@ class Signal {
 // ignore each other. See docs/architecture.md, "The DDS layer".
 bool inproc_enabled();
 
+// Holds back the wake-ups of the in-process deliveries this thread makes while
+// a batch is open: every reader signal without a handler that they rang is rung
+// once, when the outermost batch of the thread closes (or when the thread
+// waits on a Signal). The samples are in the readers' queues at once; only the
+// waking waits. A server opens one around the publishing of a step, so a logger
+// in its process wakes once per step for the frames of all robots, instead of
+// at the first frame and again and again while they come. Handlers still run
+// at once (a hosted agent answers inside the write); remote samples are not
+// affected.
+class DeliveryBatch {
+ public:
+  DeliveryBatch();
+  ~DeliveryBatch();
+  DeliveryBatch(const DeliveryBatch&) = delete;
+  DeliveryBatch& operator=(const DeliveryBatch&) = delete;
+};
+
 namespace detail {
 // Type-erased endpoints implemented by the adapters. `sample` points to the
 // plain type that matches the endpoint's TypeId.
@@ -99,6 +117,10 @@ class AnyWriter {
   virtual int matched_readers() const = 0;
   virtual bool wait_for_acks(std::chrono::milliseconds timeout) = 0;
 };
+
+// Rings a reader's signal for an in-process delivery: at once, or when this
+// thread's DeliveryBatch closes.
+void ring_local(const std::shared_ptr<Signal>& signal);
 
 class AnyReader {
  public:
