@@ -55,8 +55,9 @@ def experiment(folder, robots, steps, name):
     return path
 
 
-def bound(build, robots, seconds, count=1):
-    """Compute-bound loops, `count` at the same time: their summed robot-seconds per wall second."""
+def bound(build, robots, seconds, count=1, cpu=None):
+    """Compute-bound loops, `count` at the same time: their summed robot-seconds per wall second.
+    `cpu` (a list) gets the loop's CPU microseconds per robot-step (of the first loop)."""
     argv = [os.path.join(build, "sim_server", "lpz_compute_bound"), "--kind", "TwoWheeled", "--robots", str(robots),
             "--seconds", str(seconds)]
     procs = [subprocess.Popen(argv, stdout=subprocess.PIPE, text=True) for _ in range(count)]
@@ -65,6 +66,8 @@ def bound(build, robots, seconds, count=1):
         out, _ = p.communicate()
         fields = dict(kv.split("=", 1) for kv in out.split())
         total += float(fields["robot_seconds_per_s"])
+        if cpu is not None and p is procs[0]:
+            cpu.append(float(fields["cpu"]) * 1e6 / (robots * seconds * 100))
     return total
 
 
@@ -98,6 +101,11 @@ class Run:
         sim_out = outs[0]
         m = re.search(r"done: (\d+) steps in ([\d.]+) s", sim_out)
         self.loop = robots * int(m.group(1)) * 0.01 / float(m.group(2))
+        # CPU of the stepping loop per robot-step: the whole process, and the server's stepping thread.
+        c = re.search(r"CPU ([\d.]+) s in the process, ([\d.]+) s in the stepping thread", sim_out)
+        robot_steps = robots * int(m.group(1))
+        self.cpu_us = float(c.group(1)) * 1e6 / robot_steps if c else 0.0
+        self.thread_cpu_us = float(c.group(2)) * 1e6 / robot_steps if c else 0.0
         loop_seconds = float(m.group(2))
         self.whole = robots * steps * 0.01 / self.wall
         running = next(l for l in sim_out.splitlines() if "running in lockstep" in l)
@@ -152,16 +160,19 @@ def main():
     many_path = experiment(folder, args.robots, args.many_steps, "many")
     rows = {k: [] for k in ("b1", "loop", "whole", "startup", "sep_loop", "sep_whole", "sep_startup",
                             "b2", "sweep", "bm", "many_loop", "many_whole", "many_startup", "values_one",
-                            "values_many", "mw_loop", "mw_sweep", "mw_many_loop")}
+                            "values_many", "mw_loop", "mw_sweep", "mw_many_loop", "b1_cpu", "one_cpu",
+                            "one_thread_cpu", "bm_cpu", "many_cpu", "many_thread_cpu")}
     lost = []
     try:
         for _ in range(args.repeat):
-            rows["b1"].append(bound(args.build, 1, seconds))
+            rows["b1"].append(bound(args.build, 1, seconds, cpu=rows["b1_cpu"]))
             one = Run(args.build, one_path, 1, args.steps, container=True)
             rows["loop"].append(one.loop)
             rows["whole"].append(one.whole)
             rows["startup"].append(one.startup)
             rows["values_one"].append(one.values_per_s)
+            rows["one_cpu"].append(one.cpu_us)
+            rows["one_thread_cpu"].append(one.thread_cpu_us)
             lost += ["one"] if one.missing else []
             sep = Run(args.build, one_path, 1, args.steps, container=False)
             rows["sep_loop"].append(sep.loop)
@@ -171,12 +182,14 @@ def main():
             m = sweep_bench.measure(args.build, "container", args.sweep_runs, args.steps, "TwoWheeled", folder)
             rows["sweep"].append(m.rate)
             lost += ["sweep"] * (m.retries + m.failed)
-            rows["bm"].append(bound(args.build, args.robots, args.many_steps * 0.01))
+            rows["bm"].append(bound(args.build, args.robots, args.many_steps * 0.01, cpu=rows["bm_cpu"]))
             many = Run(args.build, many_path, args.robots, args.many_steps, container=True)
             rows["many_loop"].append(many.loop)
             rows["many_whole"].append(many.whole)
             rows["many_startup"].append(many.startup)
             rows["values_many"].append(many.values_per_s)
+            rows["many_cpu"].append(many.cpu_us)
+            rows["many_thread_cpu"].append(many.thread_cpu_us)
             if args.middleware_too:
                 mw = dict(os.environ, LPZ_INPROC="0")
                 rows["mw_loop"].append(Run(args.build, one_path, 1, args.steps, True, env=mw).loop / rows["b1"][-1])
@@ -212,7 +225,12 @@ def main():
     if args.middleware_too:
         print(f"with LPZ_INPROC=0 (ratios to the same bounds): one run's loop {100 * med['mw_loop']:.0f}%, sweep "
               f"{100 * med['mw_sweep']:.0f}%, {args.robots} robots' loop {100 * med['mw_many_loop']:.0f}%")
-    print(f"\nstart-up, launch to the first step (median): one process {med['startup']:.3f} s, "
+    # CPU time hardly depends on the load: what the process spends per robot-step against the bound's loop.
+    print(f"\nCPU per robot-step of the stepping loop (median): one run: bound {med['b1_cpu']:.1f} us, one process "
+          f"{med['one_cpu']:.1f} us (its stepping thread {med['one_thread_cpu']:.1f} us); {args.robots} robots: bound "
+          f"{med['bm_cpu']:.1f} us, one process {med['many_cpu']:.1f} us (its stepping thread "
+          f"{med['many_thread_cpu']:.1f} us)")
+    print(f"start-up, launch to the first step (median): one process {med['startup']:.3f} s, "
           f"separate processes {med['sep_startup']:.3f} s, {args.robots} robots in one process "
           f"{med['many_startup']:.3f} s")
     print(f"recording (median values per second of the stepping loop): one run {med['values_one'] / 1e6:.2f} M, "
