@@ -75,8 +75,11 @@ const std::vector<LoggerService::Stream*>& LoggerService::streams_named(const st
   return it == streams_named_.end() ? none : it->second;
 }
 
-void LoggerService::discover() {
+// Returns whether anything came that readiness depends on.
+bool LoggerService::discover() {
+  bool news = false;
   for (const auto& d : drive_.take()) {
+    news = true;
     const std::string previous_driver = driver_[d.robot_id];
     driver_[d.robot_id] = d.agent_id;
     auto& spans = drive_spans_[d.robot_id];
@@ -93,6 +96,7 @@ void LoggerService::discover() {
     }
   }
   for (const auto& d : robots_.take()) {
+    news = true;
     robot_sim_[d.robot_id] = d.sim_id;
     pose_interval_[d.robot_id] = d.pose_interval;
     lockstep_[d.robot_id] = d.lockstep;
@@ -125,6 +129,7 @@ void LoggerService::discover() {
     add_stream(std::move(motors));
   }
   for (const auto& d : agents_.take()) {
+    news = true;
     bool known = false;
     for (const Stream* s : streams_named(d.agent_id)) known = known || s->kind == "internals";
     if (known) continue;
@@ -141,14 +146,20 @@ void LoggerService::discover() {
     add_stream(std::move(s));
   }
   for (const auto& n : nodes_.take())
-    if (n.role == NodeRole::sim || n.role == NodeRole::bridge) note_sim(n);  // both serve robots
-  discover_scene();
+    if (n.role == NodeRole::sim || n.role == NodeRole::bridge) {  // both serve robots
+      const auto before = sim_state_.find(n.node_id);
+      news = news || before == sim_state_.end() || before->second != n.state;
+      note_sim(n);
+    }
+  return discover_scene() || news;
 }
 
 // The geometry goes to the `scene` table; the bodies that move get a pose source each, named after
 // their parts, whose step index lets a replay seek.
-void LoggerService::discover_scene() {
+bool LoggerService::discover_scene() {
+  bool news = false;
   for (auto& g : robot_scenes_.take()) {
+    news = true;
     store_.add_robot_geometry(run_, g);
     if (!robot_geometry_.count(g.robot_id) && g.body_count > 0)
       add_bodies_stream(log::kBodiesKind, g.robot_id, g.robot_id, topic::bodies(g.robot_id), g.shapes, g.body_count);
@@ -157,12 +168,14 @@ void LoggerService::discover_scene() {
     robot_geometry_[g.robot_id] = std::move(g);
   }
   for (const auto& g : world_scenes_.take()) {
+    news = true;
     store_.add_world_geometry(run_, g);
     const std::string name = log::world_bodies_name(g.sim_id, g.world);
     if (!world_bodies_.count(name) && g.body_count > 0)
       add_bodies_stream(log::kWorldBodiesKind, name, "", topic::world_bodies(g.sim_id, g.world), g.shapes, g.body_count);
     world_bodies_[name] = g.body_count;
   }
+  return news;
 }
 
 void LoggerService::add_bodies_stream(const std::string& kind, const std::string& name, const std::string& robot,
@@ -208,7 +221,7 @@ void LoggerService::note_sim(const NodeStatus& s) {
 // every reader of its streams has matched its writer: sensors, motors, the
 // pose if it has one, and the internals of its driver. The driver goes with
 // it: a server that waits for another driver does not count us ready.
-void LoggerService::announce_readiness() {
+bool LoggerService::announce_readiness() {
   std::vector<std::string> ready, drivers;
   for (const auto& [robot, sim] : robot_sim_) {
     bool ok = true, have_internals = false;
@@ -246,6 +259,7 @@ void LoggerService::announce_readiness() {
     }
   }
   status_.set_ready_for(ready, drivers);
+  return ready.size() == robot_sim_.size();
 }
 
 bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
@@ -369,7 +383,8 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
   std::optional<Clock::time_point> stopped_at, stop_requested_at;
   auto last_data = Clock::now();
   Clock::time_point last_progress{}, last_readiness{};
-  uint64_t total = 0;
+  uint64_t total = 0, total_at_progress = 0;
+  bool readiness_due = true;
   for (;;) {
     if (stop) {
       const auto now = Clock::now();
@@ -377,19 +392,22 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
       if (now - last_data > config_.drain_quiet || now - *stop_requested_at > config_.stop_grace) break;
     }
     signal_->wait(stop ? 20ms : 50ms);
-    discover();
+    if (discover()) readiness_due = true;
     const std::size_t n = record();
     total += n;
     const auto now = Clock::now();
-    // Both look at every stream of every robot: with fifty robots, done at every wake-up they
-    // were the logger's largest cost. Progress every 1 ms keeps the servers' window (256 steps)
-    // moving; readiness matters when robots, agents or drivers change.
-    if (now - last_progress > 1ms) {
+    // Both look at the streams of every robot and readiness asks each reader for its writers: with
+    // fifty robots, done at every wake-up they were the logger's largest cost. Progress every 1 ms
+    // while frames come (every 20 ms else, for a driver gone quiet) keeps the servers' window
+    // (256 steps) moving. Readiness every 5 ms while a robot is not ready or something it depends
+    // on came (robots, agents, drivers, scenes, a server's state), every 100 ms else.
+    if (now - last_progress > 1ms && (total != total_at_progress || now - last_progress > 20ms)) {
       publish_progress();
       last_progress = now;
+      total_at_progress = total;
     }
-    if (now - last_readiness > 5ms) {
-      announce_readiness();
+    if ((readiness_due && now - last_readiness > 5ms) || now - last_readiness > 100ms) {
+      readiness_due = !announce_readiness();
       last_readiness = now;
     }
     if (n > 0) last_data = now;

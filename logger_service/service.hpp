@@ -62,14 +62,14 @@ class LoggerService {
  private:
   struct Stream;
   struct Progress;
-  void discover();
-  void discover_scene();
+  bool discover();
+  bool discover_scene();
   void add_bodies_stream(const std::string& kind, const std::string& name, const std::string& robot,
                          const std::string& topic_name, const std::vector<BodyShape>& shapes, uint32_t body_count);
   bool scene_ready(const std::string& robot);
   std::size_t record();
   void note_sim(const NodeStatus& s);
-  void announce_readiness();
+  bool announce_readiness();
   void publish_progress();
   bool sims_stopped() const;
   LoggerSummary record_until_stopped(const std::atomic<bool>& stop);
