@@ -227,8 +227,14 @@ class Store::Impl {
       commit();
     }
     // Copy the WAL into the database file from a second connection, outside
-    // the append lock: appends go on meanwhile instead of stalling.
+    // the append lock: appends go on meanwhile instead of stalling. At most once
+    // a second: readers see what is committed either way, and a page that the
+    // commits in between rewrote is copied once instead of at every commit
+    // (with fifty robots' tables, checkpoints every 0.25 s cost more than the commits).
     std::lock_guard lock(checkpoint_mutex_);
+    const auto now = Clock::now();
+    if (now - last_checkpoint_ < kCheckpointInterval) return;
+    last_checkpoint_ = now;
     checkpointer_.exec("PRAGMA wal_checkpoint(PASSIVE)");
   }
 
@@ -404,6 +410,8 @@ class Store::Impl {
   sql::Database db_;
   sql::Database checkpointer_;
   std::mutex checkpoint_mutex_;
+  static constexpr std::chrono::seconds kCheckpointInterval{1};
+  Clock::time_point last_checkpoint_{};  // guarded by checkpoint_mutex_
   mutable std::mutex mutex_;
   std::unordered_map<int64_t, Source> sources_;
   std::optional<sql::Statement> insert_gap_, update_counters_;
