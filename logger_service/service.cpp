@@ -65,8 +65,22 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
 
 LoggerService::~LoggerService() = default;
 
-void LoggerService::discover() {
+void LoggerService::add_stream(std::unique_ptr<Stream> s) {
+  streams_named_[s->name].push_back(s.get());
+  streams_.push_back(std::move(s));
+}
+
+const std::vector<LoggerService::Stream*>& LoggerService::streams_named(const std::string& name) const {
+  static const std::vector<Stream*> none;
+  const auto it = streams_named_.find(name);
+  return it == streams_named_.end() ? none : it->second;
+}
+
+// Returns whether anything came that readiness depends on.
+bool LoggerService::discover() {
+  bool news = false;
   for (const auto& d : drive_.take()) {
+    news = true;
     const std::string previous_driver = driver_[d.robot_id];
     driver_[d.robot_id] = d.agent_id;
     auto& spans = drive_spans_[d.robot_id];
@@ -76,19 +90,20 @@ void LoggerService::discover() {
       spans.push_back(log::DriveSpan{d.step, driven, died, d.agent_id});
       // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
       double period = 0.01;
-      for (const auto& s : streams_)
-        if (s->kind == "sensors" && s->name == d.robot_id) period = s->control_period;
+      for (const Stream* s : streams_named(d.robot_id))
+        if (s->kind == "sensors") period = s->control_period;
       store_.add_event(run_, d.robot_id, d.step, static_cast<double>(d.step) * period,
                        died ? log::kDriverDiedEvent : log::kDriverEvent, died ? previous_driver : d.agent_id);
     }
   }
   for (const auto& d : robots_.take()) {
+    news = true;
     robot_sim_[d.robot_id] = d.sim_id;
     pose_interval_[d.robot_id] = d.pose_interval;
     lockstep_[d.robot_id] = d.lockstep;
     sims_[d.sim_id] = true;
     bool known = false;
-    for (const auto& s : streams_) known = known || (s->kind == "sensors" && s->name == d.robot_id);
+    for (const Stream* s : streams_named(d.robot_id)) known = known || s->kind == "sensors";
     if (known) continue;
     auto sensors = std::make_unique<Stream>();
     sensors->kind = "sensors";
@@ -108,15 +123,16 @@ void LoggerService::discover() {
     pose->name = pose->robot = d.robot_id;
     pose->source = -1;
     pose->pose = participant_.create_reader<RobotPose>(topic::pose(d.robot_id), qos::frame_reader(), signal_);
-    streams_.push_back(std::move(pose));
+    add_stream(std::move(pose));
     spdlog::info("recording robot {} ({}, {} sensors, {} motors) of {}", d.robot_id, d.kind, d.sensor_names.size(),
                  d.motor_names.size(), d.sim_id);
-    streams_.push_back(std::move(sensors));
-    streams_.push_back(std::move(motors));
+    add_stream(std::move(sensors));
+    add_stream(std::move(motors));
   }
   for (const auto& d : agents_.take()) {
+    news = true;
     bool known = false;
-    for (const auto& s : streams_) known = known || (s->kind == "internals" && s->name == d.agent_id);
+    for (const Stream* s : streams_named(d.agent_id)) known = known || s->kind == "internals";
     if (known) continue;
     auto s = std::make_unique<Stream>();
     s->kind = "internals";
@@ -128,17 +144,23 @@ void LoggerService::discover() {
         participant_.create_reader<InternalsFrame>(topic::internals(d.agent_id), qos::frame_reader(), signal_);
     spdlog::info("recording {} internals of agent {} ({} on {})", d.names.size(), d.agent_id, d.controller,
                  d.robot_id);
-    streams_.push_back(std::move(s));
+    add_stream(std::move(s));
   }
   for (const auto& n : nodes_.take())
-    if (n.role == NodeRole::sim || n.role == NodeRole::bridge) note_sim(n);  // both serve robots
-  discover_scene();
+    if (n.role == NodeRole::sim || n.role == NodeRole::bridge) {  // both serve robots
+      const auto before = sim_state_.find(n.node_id);
+      news = news || before == sim_state_.end() || before->second != n.state;
+      note_sim(n);
+    }
+  return discover_scene() || news;
 }
 
 // The geometry goes to the `scene` table; the bodies that move get a pose source each, named after
 // their parts, whose step index lets a replay seek.
-void LoggerService::discover_scene() {
+bool LoggerService::discover_scene() {
+  bool news = false;
   for (auto& g : robot_scenes_.take()) {
+    news = true;
     store_.add_robot_geometry(run_, g);
     if (!robot_geometry_.count(g.robot_id) && g.body_count > 0)
       add_bodies_stream(log::kBodiesKind, g.robot_id, g.robot_id, topic::bodies(g.robot_id), g.shapes, g.body_count);
@@ -147,12 +169,14 @@ void LoggerService::discover_scene() {
     robot_geometry_[g.robot_id] = std::move(g);
   }
   for (const auto& g : world_scenes_.take()) {
+    news = true;
     store_.add_world_geometry(run_, g);
     const std::string name = log::world_bodies_name(g.sim_id, g.world);
     if (!world_bodies_.count(name) && g.body_count > 0)
       add_bodies_stream(log::kWorldBodiesKind, name, "", topic::world_bodies(g.sim_id, g.world), g.shapes, g.body_count);
     world_bodies_[name] = g.body_count;
   }
+  return news;
 }
 
 void LoggerService::add_bodies_stream(const std::string& kind, const std::string& name, const std::string& robot,
@@ -170,7 +194,7 @@ void LoggerService::add_bodies_stream(const std::string& kind, const std::string
                                 options);
   s->bodies = participant_.create_reader<BodyPoses>(topic_name, qos::frame_reader(), signal_);
   spdlog::info("recording the poses of {} bodies of {}", body_count, name);
-  streams_.push_back(std::move(s));
+  add_stream(std::move(s));
 }
 
 // With poses on, a robot's scene is ready once its and its world's geometry are known and the readers of
@@ -181,8 +205,9 @@ bool LoggerService::scene_ready(const std::string& robot) {
   if (g == robot_geometry_.end()) return false;
   const std::string world = log::world_bodies_name(g->second.sim_id, g->second.world);
   if (!world_bodies_.count(world)) return false;
-  for (const auto& s : streams_)
-    if (s->bodies && (s->name == robot || s->name == world) && s->bodies.matched_writers() == 0) return false;
+  for (const auto& name : {robot, world})
+    for (const Stream* s : streams_named(name))
+      if (s->bodies && s->bodies.matched_writers() == 0) return false;
   return true;
 }
 
@@ -199,22 +224,24 @@ void LoggerService::note_sim(const NodeStatus& s) {
 // every reader of its streams has matched its writer: sensors, motors, the
 // pose if it has one, and the internals of its driver. The driver goes with
 // it: a server that waits for another driver does not count us ready.
-void LoggerService::announce_readiness() {
+bool LoggerService::announce_readiness() {
   std::vector<std::string> ready, drivers;
   for (const auto& [robot, sim] : robot_sim_) {
     bool ok = true, have_internals = false;
     const auto driver = driver_.find(robot);
     if (driver == driver_.end()) continue;  // not knowing the driver, we would not know to wait for its motors
     const bool driven = !driver->second.empty();
-    for (const auto& s : streams_) {
-      if (s->kind == "sensors" && s->name == robot) ok = ok && s->sensors.matched_writers() > 0;
-      if (s->kind == "motors" && s->name == robot && driven) ok = ok && s->motors.matched_writers() > 0;
-      if (s->kind == "pose" && s->name == robot && pose_interval_[robot] > 0) ok = ok && s->pose.matched_writers() > 0;
-      if (s->kind == "internals" && driven && s->name == driver->second) {
-        have_internals = true;
-        ok = ok && s->internals.matched_writers() > 0;
-      }
+    for (const Stream* s : streams_named(robot)) {
+      if (s->kind == "sensors") ok = ok && s->sensors.matched_writers() > 0;
+      if (s->kind == "motors" && driven) ok = ok && s->motors.matched_writers() > 0;
+      if (s->kind == "pose" && pose_interval_[robot] > 0) ok = ok && s->pose.matched_writers() > 0;
     }
+    if (driven)
+      for (const Stream* s : streams_named(driver->second))
+        if (s->kind == "internals") {
+          have_internals = true;
+          ok = ok && s->internals.matched_writers() > 0;
+        }
     if (ok && (!driven || have_internals) && scene_ready(robot)) {
       ready.push_back(robot);
       drivers.push_back(driver->second);
@@ -235,6 +262,7 @@ void LoggerService::announce_readiness() {
     }
   }
   status_.set_ready_for(ready, drivers);
+  return ready.size() == robot_sim_.size();
 }
 
 bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
@@ -404,7 +432,8 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
   std::optional<Clock::time_point> stopped_at, stop_requested_at;
   auto last_data = Clock::now();
   Clock::time_point last_progress{}, last_readiness{};
-  uint64_t total = 0;
+  uint64_t total = 0, total_at_progress = 0;
+  bool readiness_due = true;
   for (;;) {
     if (stop) {
       const auto now = Clock::now();
@@ -412,19 +441,22 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
       if (now - last_data > config_.drain_quiet || now - *stop_requested_at > config_.stop_grace) break;
     }
     signal_->wait(stop ? 20ms : 50ms);
-    discover();
+    if (discover()) readiness_due = true;
     const std::size_t n = record();
     total += n;
     const auto now = Clock::now();
-    // Both look at every stream of every robot: with fifty robots, done at every wake-up they
-    // were the logger's largest cost. Progress every 1 ms keeps the servers' window (256 steps)
-    // moving; readiness matters when robots, agents or drivers change.
-    if (now - last_progress > 1ms) {
+    // Both look at the streams of every robot and readiness asks each reader for its writers: with
+    // fifty robots, done at every wake-up they were the logger's largest cost. Progress every 1 ms
+    // while frames come (every 20 ms else, for a driver gone quiet) keeps the servers' window
+    // (256 steps) moving. Readiness every 5 ms while a robot is not ready or something it depends
+    // on came (robots, agents, drivers, scenes, a server's state), every 100 ms else.
+    if (now - last_progress > 1ms && (total != total_at_progress || now - last_progress > 20ms)) {
       publish_progress();
       last_progress = now;
+      total_at_progress = total;
     }
-    if (now - last_readiness > 5ms) {
-      announce_readiness();
+    if ((readiness_due && now - last_readiness > 5ms) || now - last_readiness > 100ms) {
+      readiness_due = !announce_readiness();
       last_readiness = now;
     }
     if (n > 0) last_data = now;

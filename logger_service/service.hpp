@@ -62,14 +62,14 @@ class LoggerService {
  private:
   struct Stream;
   struct Progress;
-  void discover();
-  void discover_scene();
+  bool discover();
+  bool discover_scene();
   void add_bodies_stream(const std::string& kind, const std::string& name, const std::string& robot,
                          const std::string& topic_name, const std::vector<BodyShape>& shapes, uint32_t body_count);
   bool scene_ready(const std::string& robot);
   std::size_t record();
   void note_sim(const NodeStatus& s);
-  void announce_readiness();
+  bool announce_readiness();
   void publish_progress();
   void index_paced_streams();
   bool sims_stopped() const;
@@ -94,6 +94,11 @@ class LoggerService {
   dds::Writer<RecordProgress> progress_writer_;
   StatusPublisher status_;
   std::vector<std::unique_ptr<Stream>> streams_;
+  // The streams by name (a robot's sensors, motors, pose and bodies; an agent's internals; a world's
+  // bodies): readiness and progress look at a robot's few streams, not at every robot's.
+  std::map<std::string, std::vector<Stream*>> streams_named_;
+  void add_stream(std::unique_ptr<Stream> s);
+  const std::vector<Stream*>& streams_named(const std::string& name) const;
   std::map<std::string, Progress> progress_;  // robot id -> what we last published
   std::map<std::string, std::vector<const Stream*>> paced_;  // robot id -> the streams that pace it
   std::size_t paced_count_ = 0;  // streams_.size() + robot_geometry_.size() when paced_ was made

@@ -23,9 +23,21 @@ void Signal::set_handler(std::function<void()> handler) {
   std::unique_lock<std::mutex> lock(mutex_);
   handler_idle_.wait(lock, [this] { return !handler_running_; });
   handler_ = std::move(handler);
+  has_handler_.store(static_cast<bool>(handler_), std::memory_order_release);
 }
 
 void Signal::notify() {
+  // Without a handler a ring is a counter and, only if a thread sleeps in wait(), a wake-up: a writer
+  // ringing a busy reader thousands of times a second takes no lock. A waiter counts itself under the
+  // mutex before it checks the counter, so either it sees this ring or we see it (both seq_cst) and
+  // take the mutex, which it holds until it sleeps.
+  if (!has_handler_.load(std::memory_order_acquire)) {
+    generation_.fetch_add(1, std::memory_order_seq_cst);
+    if (waiters_.load(std::memory_order_seq_cst) == 0) return;
+    { std::lock_guard<std::mutex> lock(mutex_); }
+    cv_.notify_all();
+    return;
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   if (handler_) {
     if (handler_running_) {  // re-entered (or another thread): the running call goes once more
@@ -54,8 +66,38 @@ void Signal::notify() {
   cv_.notify_all();
 }
 
+namespace {
+// The signals a thread's open DeliveryBatch holds back (few: the readers' threads' shared ones).
+struct HeldRings {
+  int depth = 0;
+  std::vector<std::shared_ptr<Signal>> signals;
+  void ring() {
+    std::vector<std::shared_ptr<Signal>> now;
+    now.swap(signals);
+    for (auto& s : now) s->notify();
+  }
+};
+thread_local HeldRings held_rings;
+}  // namespace
+
+DeliveryBatch::DeliveryBatch() { ++held_rings.depth; }
+DeliveryBatch::~DeliveryBatch() {
+  if (--held_rings.depth == 0) held_rings.ring();
+}
+
+void detail::ring_local(const std::shared_ptr<Signal>& signal) {
+  if (held_rings.depth == 0 || signal->has_handler()) {
+    signal->notify();
+    return;
+  }
+  for (const auto& s : held_rings.signals)
+    if (s == signal) return;
+  held_rings.signals.push_back(signal);
+}
+
 bool Signal::wait(std::chrono::nanoseconds timeout) {
   using Clock = std::chrono::steady_clock;
+  if (!held_rings.signals.empty()) held_rings.ring();  // waiting inside a batch: what it held goes first
   const auto start = Clock::now();
   auto learn = [&](bool notified) {
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
@@ -76,7 +118,9 @@ bool Signal::wait(std::chrono::nanoseconds timeout) {
     }
   }
   std::unique_lock<std::mutex> lock(mutex_);
+  waiters_.fetch_add(1, std::memory_order_seq_cst);
   const bool notified = cv_.wait_for(lock, timeout, [this] { return generation_.load() != seen_; });
+  waiters_.fetch_sub(1, std::memory_order_relaxed);
   seen_ = generation_.load();
   return learn(notified);
 }
