@@ -42,6 +42,7 @@ def experiment(folder, robots, steps, name):
     cfg = {
         "experiment": {"name": name, "seed": 1, "steps": steps, "domain": DOMAIN},
         "sim": {"id": "sim0", "mode": "lockstep", "step_size": 0.01, "control_interval": 1, "realtime_factor": 0,
+                "start_check": 0,  # as a sweep's runs (their domain is held): start-up without the check
                 "robots": [{"id": f"r{i}", "kind": "TwoWheeled", "position": [3.0 * (i % 8), 3.0 * (i // 8), 0]}
                            for i in range(robots)]},
         "agents": [{"id": f"a{i}", "robot": f"r{i}", "controller": {"kind": "sox"},

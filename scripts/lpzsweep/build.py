@@ -13,12 +13,20 @@ DATABASE = "run.sqlite"
 BATCH_DATABASE = "batch.sqlite"
 
 
+def skip_start_check(sim):
+    """A sweep runs each process set in a DDS domain it holds (domains.py), so no other run of a sweep can be
+    in it: the sim's start check (2 s listening for a server of the same robots) is skipped unless the base
+    experiment asks for it."""
+    sim.setdefault("start_check", 0)
+
+
 def run_config(run, base_dir):
     """The run's experiment, self-contained in its folder: the recording goes
     to run.sqlite beside it, files named by the base are made absolute."""
     config = copy.deepcopy(run.config)
     absolutize_files(config, base_dir)
     config["logger"] = dict(config.get("logger") or {"id": "log0"}, database=DATABASE)
+    skip_start_check(config["sim"])
     return config
 
 
@@ -77,6 +85,7 @@ def batch_config(name, run_configs):
     first = run_configs[0]
     sim = {k: v for k, v in first["sim"].items() if k not in WORLD_KEYS + ("robots", "worlds")}
     sim["worlds"] = []
+    skip_start_check(sim)
     agents, renames = [], []
     for k, config in enumerate(run_configs):
         environment, (robot,) = the_world(config["sim"])
