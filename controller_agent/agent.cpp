@@ -35,7 +35,7 @@ Agent::Agent(dds::Participant& participant, AgentConfig config, std::unique_ptr<
 Agent::~Agent() = default;
 
 void Agent::publish_event(const std::string& kind, const std::string& text) {
-  events_.write(Event{config_.id, steps_, 0.0, kind, text, ""});
+  events_.write(Event{config_.id, steps_, 0.0, kind, text, "", 0});
 }
 
 RobotDescription Agent::find_robot(const std::atomic<bool>& stop) {
@@ -242,6 +242,7 @@ void Agent::answer(const SensorFrame& frame) {
   // physics while we learn and publish the internals (bit-identical to step()).
   core_->act(x_, y_);
   last_answer_.step = frame.step;
+  last_answer_.incarnation = frame.incarnation;  // the server's start it answers (a logger tells a restart by it)
   last_answer_.values.assign(y_.data(), y_.data() + y_.size());
   motors_.write(last_answer_);
   answered_any_ = true;
@@ -250,6 +251,7 @@ void Agent::answer(const SensorFrame& frame) {
   finish_pending_ = true;
   pending_step_ = frame.step;
   pending_time_ = frame.sim_time;
+  pending_incarnation_ = frame.incarnation;
 }
 
 // Caller holds step_mutex_: the learning half of the step acted on last; its
@@ -266,6 +268,7 @@ void Agent::learn_pending() {
   f.agent_id = config_.id;
   f.step = pending_step_;
   f.sim_time = pending_time_;
+  f.incarnation = pending_incarnation_;
   f.values.assign(internals_values_.data(), internals_values_.data() + internals_values_.size());
 }
 

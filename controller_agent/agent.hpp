@@ -104,6 +104,7 @@ class Agent {
   bool finish_pending_ = false;  // a step acted on, not yet learned
   uint64_t pending_step_ = 0;
   double pending_time_ = 0;
+  uint64_t pending_incarnation_ = 0;
   std::vector<InternalsFrame> internals_out_, internals_writing_;  // learned, to be written by our thread
   std::size_t internals_count_ = 0;  // used entries of internals_out_ (their buffers are reused)
   uint64_t progress_step_ = 0;

@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -33,7 +34,8 @@ struct LoggerService::Stream {
   // Motor frames carry no time: they get the time of the sensor frame of the
   // same step (recent ones kept here), so a run recorded twice is identical.
   std::map<uint64_t, double> sensor_times;
-  std::optional<uint64_t> last_step;  // newest step taken (sensors and motors), for RecordProgress
+  std::optional<uint64_t> last_step;  // newest step taken (sensors and motors) of the newest incarnation, for RecordProgress
+  std::vector<uint64_t> incarnations;  // of its server, in the order first seen
   Clock::time_point last_taken{};     // when a frame was last taken
 };
 
@@ -66,19 +68,23 @@ LoggerService::~LoggerService() = default;
 
 void LoggerService::discover() {
   for (const auto& d : drive_.take()) {
-    const std::string previous_driver = driver_[d.robot_id];
     driver_[d.robot_id] = d.agent_id;
-    auto& spans = drive_spans_[d.robot_id];
-    const bool driven = !d.agent_id.empty();
-    if (spans.empty() || spans.back().driver != d.agent_id) {  // a new driver, or none
-      const bool died = !driven && d.state == DriveState::lost;
-      spans.push_back(log::DriveSpan{d.step, driven, died, d.agent_id});
+    // The status's history tells the changes we were cut off from too (keep last 1 gives only the newest).
+    auto& spans = drive_spans_[{d.robot_id, d.incarnation}];
+    std::vector<log::DriveSpan> added;
+    spans = log::merge_drive_spans(spans, log::spans_of_status(d), &added);
+    double period = 0.01;
+    for (const auto& s : streams_)
+      if (s->kind == "sensors" && s->name == d.robot_id) period = s->control_period;
+    for (const auto& a : added) {
       // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
-      double period = 0.01;
-      for (const auto& s : streams_)
-        if (s->kind == "sensors" && s->name == d.robot_id) period = s->control_period;
-      store_.add_event(run_, d.robot_id, d.step, static_cast<double>(d.step) * period,
-                       died ? log::kDriverDiedEvent : log::kDriverEvent, died ? previous_driver : d.agent_id);
+      std::string previous_driver;
+      for (std::size_t i = 1; i < spans.size(); ++i)
+        if (spans[i].from == a.from && spans[i].driver_died == a.driver_died && spans[i].driver == a.driver)
+          previous_driver = spans[i - 1].driver;
+      store_.add_event(run_, d.robot_id, a.from, static_cast<double>(a.from) * period,
+                       a.driver_died ? log::kDriverDiedEvent : log::kDriverEvent,
+                       a.driver_died ? previous_driver : a.driver, d.incarnation);
     }
   }
   for (const auto& d : robots_.take()) {
@@ -217,17 +223,13 @@ void LoggerService::announce_readiness() {
       drivers.push_back(driver->second);
       const auto state = sim_state_.find(sim);
       const bool before_start = lockstep_[robot] && state != sim_state_.end() && state->second == NodeState::starting;
-      const auto known = from_start_.find(robot);
       // Ready before the start: due from step 0; the motors too once ready with the driver (a server
-      // waits for a logger ready with its driver, so that may come second).
-      const bool update = known == from_start_.end() || (before_start && driven && !known->second.motors);
-      if (update) {
-        const bool sensors = known == from_start_.end() ? before_start : known->second.sensors;
-        from_start_[robot] = FromStart{sensors, before_start && driven};
-        // For `lpz_log check`: these streams are due from step 0 (and up to the server's run_end).
-        if (before_start)
-          store_.add_event(run_, robot, 0, 0.0, log::kFromStepZeroEvent,
-                           log::from_step_zero_text(sim, sensors, before_start && driven));
+      // waits for a logger ready with its driver, so that may come second). Kept for the incarnation
+      // whose first frame comes next (took()).
+      if (before_start) {
+        auto& pending = pending_from_start_[robot];
+        pending.sensors = true;
+        pending.motors = pending.motors || driven;
       }
     }
   }
@@ -236,6 +238,45 @@ void LoggerService::announce_readiness() {
 
 bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
 
+// Every frame taken: its incarnation (a restarted server's steps begin again) and the progress in it.
+void LoggerService::took(Stream& s, uint64_t step, uint64_t incarnation) {
+  if (std::find(s.incarnations.begin(), s.incarnations.end(), incarnation) == s.incarnations.end()) {
+    s.incarnations.push_back(incarnation);
+    s.last_step.reset();
+    s.sensor_times.clear();  // a restarted server's steps begin again
+  }
+  if (incarnation == s.incarnations.back()) s.last_step = std::max(s.last_step.value_or(0), step);
+  if (s.robot.empty()) return;
+  auto& seen = robot_incarnations_[s.robot];
+  if (std::find(seen.begin(), seen.end(), incarnation) != seen.end()) return;
+  seen.push_back(incarnation);
+  // The first frame of a server's start we were ready for before it started: its streams are ours from step 0.
+  const auto pending = pending_from_start_.find(s.robot);
+  if (pending == pending_from_start_.end()) return;
+  from_start_[{s.robot, incarnation}] = pending->second;
+  // For `lpz_log check`: these streams are due from step 0 (and up to the server's run_end).
+  store_.add_event(run_, s.robot, 0, 0.0, log::kFromStepZeroEvent,
+                   log::from_step_zero_text(robot_sim_[s.robot], pending->second.sensors, pending->second.motors),
+                   incarnation);
+  pending_from_start_.erase(pending);
+}
+
+LoggerService::FromStart LoggerService::from_start_of(const std::string& robot, uint64_t incarnation) const {
+  const auto known = from_start_.find({robot, incarnation});
+  if (known != from_start_.end()) return known->second;
+  // Nothing of the robot came at all: what we knew before its start.
+  const auto pending = pending_from_start_.find(robot);
+  return pending != pending_from_start_.end() && !robot_incarnations_.count(robot) ? pending->second : FromStart{};
+}
+
+uint64_t LoggerService::server_steps_of(const std::string& sim, uint64_t incarnation) const {
+  const auto end = server_end_.find({sim, incarnation});
+  if (end != server_end_.end()) return end->second;
+  const auto stopped = stopped_sims_.find(sim);  // a server that names no incarnation in its run_end
+  const bool tells = std::any_of(server_end_.begin(), server_end_.end(), [&](const auto& e) { return e.first.first == sim; });
+  return stopped != stopped_sims_.end() && !tells ? stopped->second : 0;
+}
+
 std::size_t LoggerService::record() {
   std::size_t n = 0;
   for (auto& s : streams_) {
@@ -243,9 +284,9 @@ std::size_t LoggerService::record() {
       s->sensor_buf.clear();
       s->sensors.take(s->sensor_buf);
       for (const auto& f : s->sensor_buf) {
-        store_.append(s->source, f.step, f.sim_time, f.values);
+        store_.append(s->source, f.step, f.sim_time, f.values, f.incarnation);
         s->sensor_times[f.step] = f.sim_time;
-        s->last_step = std::max(s->last_step.value_or(0), f.step);
+        took(*s, f.step, f.incarnation);
       }
       if (!s->sensor_buf.empty()) s->last_taken = Clock::now();
       while (s->sensor_times.size() > 4096) s->sensor_times.erase(s->sensor_times.begin());
@@ -260,8 +301,8 @@ std::size_t LoggerService::record() {
         const double time = sensors && t != sensors->sensor_times.end()
                                 ? t->second
                                 : static_cast<double>(f.step) * (sensors ? sensors->control_period : 0.01);
-        store_.append(s->source, f.step, time, f.values);
-        s->last_step = std::max(s->last_step.value_or(0), f.step);
+        store_.append(s->source, f.step, time, f.values, f.incarnation);
+        took(*s, f.step, f.incarnation);
       }
       if (!s->motor_buf.empty()) s->last_taken = Clock::now();
       n += s->motor_buf.size();
@@ -270,21 +311,33 @@ std::size_t LoggerService::record() {
       s->pose.take(s->pose_buf);
       if (!s->pose_buf.empty() && s->source < 0)
         s->source = store_.add_source(run_, "pose", s->name, RobotPose::channel_names(), {0, s->robot});
-      for (const auto& f : s->pose_buf) store_.append(s->source, f.step, f.sim_time, f.values());
+      for (const auto& f : s->pose_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.values(), f.incarnation);
+        took(*s, f.step, f.incarnation);
+      }
       n += s->pose_buf.size();
     } else if (s->bodies) {
       s->bodies_buf.clear();
       s->bodies.take(s->bodies_buf);
-      for (const auto& f : s->bodies_buf) store_.append(s->source, f.step, f.sim_time, f.poses);
+      for (const auto& f : s->bodies_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.poses, f.incarnation);
+        took(*s, f.step, f.incarnation);
+      }
       n += s->bodies_buf.size();
     } else if (s->internals) {
       s->internals_buf.clear();
       s->internals.take(s->internals_buf);
-      for (const auto& f : s->internals_buf) store_.append(s->source, f.step, f.sim_time, f.values);
+      for (const auto& f : s->internals_buf) {
+        store_.append(s->source, f.step, f.sim_time, f.values, f.incarnation);
+        took(*s, f.step, f.incarnation);
+      }
       n += s->internals_buf.size();
     }
   }
-  for (const auto& e : events_.take()) store_.add_event(run_, e.source_id, e.step, e.sim_time, e.kind, e.text);
+  for (const auto& e : events_.take()) {
+    store_.add_event(run_, e.source_id, e.step, e.sim_time, e.kind, e.text, e.incarnation);
+    if (e.kind == log::kRunEndEvent) server_end_[{e.source_id, e.incarnation}] = e.step;
+  }
   for (const auto& c : changes_.take())
     store_.add_parameter_change(run_, c.owner_id, c.step, c.sim_time, c.name, c.old_value, c.new_value,
                                 c.changed_by);
@@ -406,28 +459,11 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
   return summarize();
 }
 
-// Where a driver's stream lacks frames: the recorded gaps, unless the steps went back (during a hot swap
-// both agents answer a few steps, interleaved, and a "gap" of one may be filled by the other); then the
-// gaps between the steps held, sorted.
-void LoggerService::find_gaps(const log::SourceReport& r, uint32_t interval, log::StreamFacts& facts) const {
-  if (r.stats.restarts == 0) {
-    facts.gaps = store_.gaps(r.id);
-    return;
-  }
-  log::StepGapFinder held(interval);
-  store_.for_each_distinct_step(r.id, [&](uint64_t step) { held.observe(step); });
-  facts.stats = held.bounded(r.stats);
-  facts.gaps = held.gaps();
-}
-
 LoggerSummary LoggerService::summarize() {
   LoggerSummary summary;
   std::ostringstream text;
   for (const auto& r : store_.report()) {
     if (r.run != run_) continue;
-    log::StreamFacts facts;  // what we know of the stream, for the one rule of what it should hold
-    facts.kind = r.kind;
-    facts.stats = r.stats;
     const Stream* stream = nullptr;
     for (const auto& s : streams_)
       if (s->source == r.id) stream = s.get();
@@ -435,32 +471,52 @@ LoggerSummary LoggerService::summarize() {
     // frames after the last one received are missing too, if the sim says it
     // went further; and those before the first, if we were there from step 0.
     const bool every_step = r.kind == "sensors" || r.kind == "motors";
-    auto sim = robot_sim_.find(every_step ? r.name : std::string());
-    if (sim != robot_sim_.end()) {
-      facts.per_step = true;
-      const auto start = from_start_.find(r.name);
-      facts.from_step_zero =
-          start != from_start_.end() && (r.kind == "sensors" ? start->second.sensors : start->second.motors);
-      const auto stopped = stopped_sims_.find(sim->second);
-      facts.server_steps = stopped != stopped_sims_.end() ? stopped->second : 0;
-      // Motors come only while the robot is driven: no frames are missing while it ran free,
-      // and those a driver took with it when it died are named apart.
-      const auto spans = drive_spans_.find(r.name);
-      if (r.kind == "motors" && spans != drive_spans_.end()) {
-        find_gaps(r, 1, facts);
-        facts.spans = spans->second;
+    const auto sim = robot_sim_.find(every_step ? r.name : std::string());
+    const bool per_step = sim != robot_sim_.end();
+    // Motors come only while the robot is driven: no frames are missing while it ran free, and those a
+    // driver took with it when it died are named apart. An agent's internals come only while it drives;
+    // a restart under the same id (killed, started again) leaves a gap while the robot ran free.
+    const bool internals = r.kind == "internals" && stream;
+    const bool driven_kind = (per_step && r.kind == "motors") || internals;
+    const std::string robot = internals ? stream->robot : r.name;
+    const uint32_t interval = internals ? stream->interval : 1;
+    // What each incarnation of the robot's server was due (a restarted server's steps begin again).
+    const auto bounds_of = [&](uint64_t incarnation) {
+      log::IncarnationBounds b;
+      if (per_step) {
+        const FromStart start = from_start_of(r.name, incarnation);
+        b.from_step_zero = r.kind == "sensors" ? start.sensors : start.motors;
+        b.server_steps = server_steps_of(sim->second, incarnation);
       }
-    } else if (r.kind == "internals" && stream) {
-      // An agent's internals come only while it drives; a restart under the same id (killed, started
-      // again) leaves a gap while the robot ran free, which is no loss.
-      const auto spans = drive_spans_.find(stream->robot);
-      if (spans != drive_spans_.end()) {
-        find_gaps(r, stream->interval, facts);
-        facts.spans = log::spans_of_driver(spans->second, r.name);
-        facts.interval = stream->interval;
-      }
+      const auto spans = drive_spans_.find({robot, incarnation});
+      if (driven_kind && spans != drive_spans_.end())
+        b.spans = internals ? log::spans_of_driver(spans->second, r.name) : spans->second;
+      return b;
+    };
+    log::DrivenAccount account;
+    if (r.stats.restarts > 0 && (per_step || driven_kind)) {
+      // The steps went back: a new incarnation of the server, or (during a hot swap both agents answer a
+      // few steps, interleaved) a "gap" of one filled by the other. Counted from the steps held, sorted.
+      account = log::account_incarnations(r.kind, per_step, interval, store_.steps_by_incarnation(r.id), bounds_of);
+    } else {
+      // One incarnation in order (a new one restarts the sequence): the counters and recorded gaps tell it.
+      log::StreamFacts facts;  // what we know of the stream, for the one rule of what it should hold
+      facts.kind = r.kind;
+      facts.stats = r.stats;
+      facts.per_step = per_step;
+      facts.interval = interval;
+      // Its incarnation: of its frames; without any, the robot's (a stream that never came may have been due).
+      const auto seen = robot_incarnations_.find(robot);
+      const uint64_t incarnation = stream && !stream->incarnations.empty() ? stream->incarnations.front()
+                                   : seen != robot_incarnations_.end()   ? seen->second.front()
+                                                                         : 0;
+      log::IncarnationBounds b = bounds_of(incarnation);
+      facts.from_step_zero = b.from_step_zero;
+      facts.server_steps = b.server_steps;
+      facts.spans = std::move(b.spans);
+      if (!facts.spans.empty()) facts.gaps = store_.gaps(r.id);
+      account = log::account_stream(facts);
     }
-    const log::DrivenAccount account = log::account_stream(facts);
     const uint64_t expected = account.expected;
     const uint64_t missing = account.absent.missing;
     const uint64_t died_with_driver = account.absent.with_dead_driver;

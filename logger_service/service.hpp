@@ -68,13 +68,16 @@ class LoggerService {
                          const std::string& topic_name, const std::vector<BodyShape>& shapes, uint32_t body_count);
   bool scene_ready(const std::string& robot);
   std::size_t record();
+  void took(Stream& stream, uint64_t step, uint64_t incarnation);
+  struct FromStart;
+  FromStart from_start_of(const std::string& robot, uint64_t incarnation) const;
+  uint64_t server_steps_of(const std::string& sim, uint64_t incarnation) const;
   void note_sim(const NodeStatus& s);
   void announce_readiness();
   void publish_progress();
   bool sims_stopped() const;
   LoggerSummary record_until_stopped(const std::atomic<bool>& stop);
   LoggerSummary summarize();
-  void find_gaps(const log::SourceReport& r, uint32_t interval, log::StreamFacts& facts) const;
 
   dds::Participant& participant_;
   log::Store& store_;
@@ -96,21 +99,26 @@ class LoggerService {
   std::map<std::string, Progress> progress_;  // robot id -> what we last published
   std::map<std::string, std::string> robot_sim_;  // robot id -> id of the sim serving it
   std::map<std::string, std::string> driver_;     // robot id -> agent driving it
-  std::map<std::string, std::vector<log::DriveSpan>> drive_spans_;  // robot id -> driven or not, from which step
+  // (robot id, server incarnation) -> driven or not, from which step
+  std::map<std::pair<std::string, uint64_t>, std::vector<log::DriveSpan>> drive_spans_;
+  std::map<std::string, std::vector<uint64_t>> robot_incarnations_;  // robot id -> its server's incarnations seen
+  std::map<std::pair<std::string, uint64_t>, uint64_t> server_end_;  // (sim id, incarnation) -> its run_end step
   std::map<std::string, uint32_t> pose_interval_;  // robot id -> its pose interval (0: none)
   std::map<std::string, RobotGeometry> robot_geometry_;  // robot id -> its geometry (shapes left out)
   std::map<std::string, uint32_t> world_bodies_;  // world_bodies_name -> its movable obstacles
-  std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it stopped
+  std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it first stopped
   std::map<std::string, bool> sims_;              // sim id -> seen
   std::map<std::string, NodeState> sim_state_;    // sim id -> its state as last announced
   std::map<std::string, bool> lockstep_;          // robot id -> served in lockstep
-  // Robot id -> we were ready for it before its lockstep server started: its
-  // sensors (and motors, if it was driven then) are ours from step 0 on, so
-  // frames before the first one received are missing.
+  // We were ready for a robot before its lockstep server started: its sensors
+  // (and motors, if it was driven then) are ours from step 0 on, so frames
+  // before the first one received are missing. Noted per robot until the first
+  // frame of a new incarnation of its server arrives, then kept for that one.
   struct FromStart {
     bool sensors = false, motors = false;
   };
-  std::map<std::string, FromStart> from_start_;
+  std::map<std::string, FromStart> pending_from_start_;  // robot id -> ready before the start to come
+  std::map<std::pair<std::string, uint64_t>, FromStart> from_start_;  // (robot id, incarnation)
 };
 
 }  // namespace lpz::logger

@@ -149,8 +149,9 @@ RobotBridge::RobotBridge(dds::Participant& participant, BridgeConfig config, std
       attach_requests_(participant.create_reader<AttachRequest>(topic::kAttach, qos::description(), signal_)),
       nodes_(participant.create_reader<NodeStatus>(topic::kNodes, qos::status(), signal_)),
       status_(participant, initial_status(config_)),
-      arbiter_(config_.robot_id, config_.kind) {
+      arbiter_(config_.robot_id, config_.kind, incarnation_) {
   frame_.robot_id = config_.robot_id;
+  frame_.incarnation = incarnation_;
 }
 
 RobotBridge::~RobotBridge() = default;
@@ -291,7 +292,7 @@ void RobotBridge::publish_description() {
 }
 
 void RobotBridge::publish_event(const std::string& kind, const std::string& text) {
-  events_.write(Event{config_.id, step_, elapsed(), kind, text, ""});
+  events_.write(Event{config_.id, step_, elapsed(), kind, text, "", incarnation_});
 }
 
 double RobotBridge::elapsed() const {

@@ -118,6 +118,7 @@ class RobotBridge {
   SensorFrame frame_;
   std::vector<MotorFrame> inbox_;
 
+  uint64_t incarnation_ = new_incarnation();  // this start of the bridge: its frames, statuses, events carry it
   drive::DriveArbiter arbiter_;         // who drives the robot
   std::string stop_for_;                // a lost driver whose motors the next MOTOR_STOP ends
   bool board_stopped_ = false;          // we sent MOTOR_STOP since the last handshake / MOTOR_START

@@ -129,13 +129,6 @@ class Soak:
         self.events = {"agent_killed": 0, "hot_swap": 0, "logger_killed": 0, "param_set": 0, "param_refused": 0,
                        "sim_restarted": 0}
         self.swapped = {}    # robot agent id -> the spare agent id that took over
-        # The streams of sim1's robots and of the agents (and their spares) that drive them.
-        self.sim1_sources = set()
-        for i, agent_id in enumerate(self.agent_ids):
-            if i >= len(self.agent_ids) - 2:  # the last two entries drive s1r0 and s1r1
-                robot = f"s1r{i - len(self.agent_ids) + 2}"
-                self.sim1_sources |= {f"sensors:{robot}", f"motors:{robot}", f"pose:{robot}",
-                                      f"internals:{agent_id}", f"internals:x{i}"}
 
     def exe(self, *parts):
         return os.path.join(self.build, *parts)
@@ -325,9 +318,6 @@ class Soak:
                     # frames just after its late join (an open finding, docs/robustness.md): reported here.
                     verdict = ("REPORTED (the killed and restarted logger; integrity ok): " +
                                ", ".join(self.loss_sources(r.stdout)))
-                elif r.returncode != 0 and self.only_restart_spans(r.stdout):
-                    verdict = ("KNOWN: lpz_log check counts the steps between two incarnations of the restarted "
-                               "sim1 as missing (" + ", ".join(self.loss_sources(r.stdout)) + ")")
                 elif r.returncode != 0:
                     failures.append(f"lpz_log check {path} --run {run}: exit {r.returncode}\n{r.stdout}")
                 print(f"lpz_log check {os.path.basename(path)} run {run}: {verdict}")
@@ -340,14 +330,6 @@ class Soak:
     @staticmethod
     def loss_sources(check_output):
         return [line.split()[1] for line in check_output.splitlines() if line.startswith("LOSS")]
-
-    def only_restart_spans(self, check_output):
-        """Every LOSS is a stream of sim1 (restarted during the soak) that saw its steps go back: the check
-        scans the distinct steps of both incarnations as one sequence, so a logger that joined the first
-        one late sees a hole below where it joined. A known limitation of the check, not a lost frame."""
-        losses = [line for line in check_output.splitlines() if line.startswith("LOSS")]
-        return bool(losses) and all(line.split()[1] in self.sim1_sources and "restarts 0," not in line
-                                    for line in losses)
 
     @staticmethod
     def runs(path):

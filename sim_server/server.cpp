@@ -100,7 +100,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       auto r = std::make_unique<Robot>();
       r->world = world.get();
       r->index = i;
-      r->drive = drive::DriveArbiter(info.id, info.kind);
+      r->drive = drive::DriveArbiter(info.id, info.kind, incarnation_);
       r->description = RobotDescription{info.id, info.kind, config_.id, world->name(), info.sensor_names,
                                         info.motor_names, world->params().step_size,
                                         static_cast<uint32_t>(world->params().control_interval),
@@ -108,15 +108,18 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       r->sensors = participant.create_writer<SensorFrame>(topic::sensors(info.id), qos::frames());
       if (config_.pose_interval > 0) r->pose = participant.create_writer<RobotPose>(topic::pose(info.id), qos::frames());
       r->pose_frame.robot_id = info.id;
+      r->pose_frame.incarnation = incarnation_;
       r->geometry = world->robot_geometry(i);
       r->geometry.sim_id = config_.id;
       if (config_.pose_interval > 0 && r->geometry.body_count > 0)
         r->bodies = participant.create_writer<BodyPoses>(topic::bodies(info.id), qos::frames());
       r->bodies_frame.owner_id = info.id;
+      r->bodies_frame.incarnation = incarnation_;
       r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::frame_reader(), signal_);
       r->x.assign(info.sensor_names.size(), 0.0);
       r->y.assign(info.motor_names.size(), 0.0);
       r->frame.robot_id = info.id;
+      r->frame.incarnation = incarnation_;
       robots_.push_back(std::move(r));
     }
   }
@@ -130,6 +133,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
     if (config_.pose_interval > 0 && scene->geometry.body_count > 0)
       scene->bodies = participant.create_writer<BodyPoses>(topic::world_bodies(config_.id, world->name()), qos::frames());
     scene->bodies_frame.owner_id = world->name();
+    scene->bodies_frame.incarnation = incarnation_;
     world_scenes_.push_back(std::move(scene));
   }
   // A window deeper than our writers' history would let a lagging logger's
@@ -200,7 +204,7 @@ void SimServer::announce() {
 
 void SimServer::publish_event(const std::string& kind, const std::string& text, const std::string& about) {
   const double t = worlds_.empty() ? 0.0 : worlds_.front()->time();
-  events_.write(Event{config_.id, step_, t, kind, text, about});
+  events_.write(Event{config_.id, step_, t, kind, text, about, incarnation_});
 }
 
 // A new driver's answers are awaited afresh; a robot without a driver gets safe (zero) motors.

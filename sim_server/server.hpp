@@ -87,6 +87,9 @@ class SimServer {
 
   dds::Participant& participant_;
   ServerConfig config_;
+  // This start of the server (every frame, DriveStatus and Event carries it): a restarted server's
+  // steps begin at 0 again, and a logger tells its frames from ours sent again.
+  uint64_t incarnation_ = new_incarnation();
   std::vector<std::unique_ptr<sim::World>> worlds_;
   std::vector<std::unique_ptr<Robot>> robots_;
   std::vector<std::unique_ptr<WorldScene>> world_scenes_;

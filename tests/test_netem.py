@@ -95,21 +95,19 @@ class LossyLink(ProcessTest):
         sim = self.start("sim", [SIM, "--config", path, "--dds", sim_dds] + na, prefix=pa)
         return cfg, logger, agent, sim
 
-    def finish(self, cfg, logger, agent, sim, may_miss_free_span=False):
+    def finish(self, cfg, logger, agent, sim):
         """Waits for the run; checks the far host's recording. Returns the logger's exit status and the
         sensor steps and values recorded."""
         self.assertEqual(sim.wait(240), 0, sim.output())
         self.assertEqual(agent.wait(60), 0, agent.output())
         code = logger.wait(60)
-        if not (may_miss_free_span and code == 5):
-            self.assertEqual(code, 0, "the far host's recording lost frames:\n" + logger.output())
+        self.assertEqual(code, 0, "the far host's recording lost frames:\n" + logger.output())
         os.kill(self.link.proc.pid, signal.SIGTERM)  # it prints what it did
         self.link.proc.wait(10)
         print(f"link: {self.link.output().splitlines()[-1]}", file=sys.stderr)
         db = cfg["logger"]["database"]
-        if code == 0:
-            check = subprocess.run([LPZ_LOG, "check", "--db", db], capture_output=True, text=True)
-            self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
+        check = subprocess.run([LPZ_LOG, "check", "--db", db], capture_output=True, text=True)
+        self.assertEqual(check.returncode, 0, check.stdout + check.stderr)
         steps, _, values = frames(db, "sensors", "sc0")
         self.assertEqual(sorted(set(steps)), list(range(cfg["experiment"]["steps"])), "every step recorded")
         return code, steps, values
@@ -156,32 +154,35 @@ class LossyLink(ProcessTest):
         os.kill(self.link.proc.pid, signal.SIGUSR1)  # the cable is out
         time.sleep(seconds)
         os.kill(self.link.proc.pid, signal.SIGUSR2)  # and back
-        code, steps, values = self.finish(cfg, logger, agent, sim, may_miss_free_span=True)
+        code, steps, values = self.finish(cfg, logger, agent, sim)
         out = sim.output()
         self.assertIn("lost agent sox0 of robot sc0", out, "longer than the 500 ms lease: declared lost")
         lost_at = int(out.split("lost agent sox0 of robot sc0 at step ")[1].split()[0])
         again = re.search(r"agent sox0 drives sc0 from step (\d+)", out.split("lost agent sox0")[1])
         self.assertTrue(again and int(again.group(1)) > lost_at, "the agent drives again once the link is back")
-        free = range(lost_at, int(again.group(1)))
-        if code == 5:
-            # Known: a logger cut off while its robot's driver changed sees only the newest DriveStatus (keep
-            # last 1), so it takes the steps the robot ran free for motors and internals its driver owed
-            # and names them MISSING. Allowed here only inside the span the sim ran the robot free.
-            motor_steps = set(frames(cfg["logger"]["database"], "motors", "sc0")[0])
-            named = set(range(cfg["experiment"]["steps"])) - motor_steps
-            self.assertTrue(named <= set(free), (sorted(named - set(free))[:10], free))
-            print(f"KNOWN: the logger named the {len(named)} free-running steps {free.start}..{free.stop - 1} "
-                  "MISSING (it missed the drive state changes during the outage)", file=sys.stderr)
+        # The logger, cut off while the robot's driver changed, learnt the spans from the DriveStatus's history
+        # (finish: exit 0, `lpz_log check` passes): the steps the robot ran free are no loss.
+        db = cfg["logger"]["database"]
+        con = sqlite3.connect(db)
+        spans = con.execute("select step, kind, text from events where source = 'sc0' and kind like 'driver%' "
+                            "order by step").fetchall()
+        con.close()
+        self.assertIn((lost_at, "driver_died", "sox0"), spans, "the agent's death, which the logger was cut off from")
         # A ShortCircuit senses its last motors (step 0: none yet): zero motors, the robot made safe, show as
         # zero sensors.
         zeros = sorted({step for step, v in zip(steps, values) if step > 0 and all(x == 0.0 for x in v)})
         self.assertTrue(zeros and zeros[0] >= lost_at, (lost_at, zeros[:5]))
         self.assertLess(zeros[-1], max(steps), "it drives again after the outage")
-        # Known: the sensor history the sim's writer replays to the logger once they see each other again
-        # (transient local, after the participant lease ran out) is stored a second time: the logger
-        # takes steps going back for a restarted server. Counted here, not yet prevented.
-        print(f"{seconds} s outage, {sim_dds} sim, {agent_dds} agent: agent lost at step {lost_at}, zero motors for {len(zeros)} steps, then driven again; "
-              f"{len(steps) - len(set(steps))} sensor rows stored twice (replayed history)", file=sys.stderr)
+        # The history the sim's writer sends again once they see each other again (transient local, after
+        # the participant lease ran out; Cyclone does) is dropped: each step of the sim's run stored once.
+        self.assertEqual(len(steps), len(set(steps)), "sensor rows stored twice")
+        motor_steps = frames(db, "motors", "sc0")[0]
+        self.assertEqual(len(motor_steps), len(set(motor_steps)), "motor rows stored twice")
+        con = sqlite3.connect(db)
+        dropped = con.execute("select sum(duplicates) from sources").fetchone()[0]
+        con.close()
+        print(f"{seconds} s outage, {sim_dds} sim, {agent_dds} agent: agent lost at step {lost_at}, zero motors for "
+              f"{len(zeros)} steps, then driven again; {dropped} repeated frames dropped", file=sys.stderr)
 
 
 if __name__ == "__main__":

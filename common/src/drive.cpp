@@ -54,8 +54,15 @@ std::string describe(const Decision& d, const std::string& robot) {
   return "";
 }
 
-DriveArbiter::DriveArbiter(std::string robot_id, std::string robot_kind)
-    : robot_id_(std::move(robot_id)), robot_kind_(std::move(robot_kind)) {}
+DriveArbiter::DriveArbiter(std::string robot_id, std::string robot_kind, uint64_t incarnation)
+    : robot_id_(std::move(robot_id)), robot_kind_(std::move(robot_kind)), incarnation_(incarnation) {
+  begin_span(0);
+}
+
+void DriveArbiter::begin_span(uint64_t step) {
+  if (history_.size() == kDriveHistory) history_.erase(history_.begin());
+  history_.push_back(DriveChange{driver_, state(), step});
+}
 
 DriveState DriveArbiter::state() const {
   return driven() ? DriveState::driven : lost_ ? DriveState::lost : DriveState::free;
@@ -104,7 +111,8 @@ DriveStatus DriveArbiter::status(const std::string& sim_id, const Decision& d) c
 }
 
 DriveStatus DriveArbiter::status(const std::string& sim_id, const Decision& d, std::string message) const {
-  DriveStatus s{robot_id_, driver_, sim_id, state(), since_, std::move(message), "", DriveRefusal::none};
+  DriveStatus s{robot_id_, driver_, sim_id, state(), since_, std::move(message), "", DriveRefusal::none,
+                incarnation_, history_};
   if (d.change == Change::refused) {
     s.refused_agent = d.agent;
     s.refusal = DriveRefusal::driven;
@@ -120,6 +128,7 @@ Decision DriveArbiter::drive_by(const std::string& agent, Change change, uint64_
   was_driven_ = true;
   driver_seen_alive_ = false;
   liveliness_tracked_ = false;
+  begin_span(step);
   return d;
 }
 
@@ -128,6 +137,7 @@ Decision DriveArbiter::free(Change change, uint64_t step) {
   driver_.clear();
   lost_ = change == Change::lost;
   since_ = step;
+  begin_span(step);
   return d;
 }
 

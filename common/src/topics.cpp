@@ -2,11 +2,22 @@
 #include "lpz/topics.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <random>
 #include <cctype>
 #include <cstdlib>
 #include <stdexcept>
 
 namespace lpz {
+
+uint64_t new_incarnation() {
+  // random_device may be deterministic on some platforms: mix in the clock so two starts differ anyway.
+  std::random_device device;
+  const uint64_t random = (static_cast<uint64_t>(device()) << 32) ^ device();
+  const auto now = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  const uint64_t value = random ^ (now * 0x9E3779B97F4A7C15ull);
+  return value == 0 ? 1 : value;
+}
 
 void validate_id(std::string_view id, std::string_view what) {
   const std::string name(what);

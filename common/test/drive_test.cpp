@@ -146,5 +146,33 @@ TEST(DriveArbiter, TheServerMayLetTheDriverGo) {
   EXPECT_EQ(a.state(), DriveState::free);
 }
 
+// Every status carries the robot's spans so far (keep last 1 gives a reader only the newest status),
+// and the server's incarnation.
+TEST(DriveArbiter, AStatusCarriesTheSpansSoFar) {
+  DriveArbiter a("sc0", "ShortCircuit", 42);
+  a.request(ask("sox0"), 0);
+  a.motor_writers(1, 1, 10);
+  a.motor_writers(0, 0, 300);  // died
+  a.request(ask("sox1"), 320);
+  a.request(ask("sox0", "sc0", true), 400);  // taken over
+  a.request(ask("sox2"), 410);               // refused: no new span
+  const auto s = a.status("sim0", Decision{});
+  EXPECT_EQ(s.incarnation, 42u);
+  ASSERT_EQ(s.history.size(), 5u);
+  EXPECT_EQ(s.history[0].state, DriveState::free);
+  EXPECT_EQ(s.history[0].step, 0u);
+  EXPECT_EQ(s.history[1].agent_id, "sox0");
+  EXPECT_EQ(s.history[2].state, DriveState::lost);
+  EXPECT_EQ(s.history[2].step, 300u);
+  EXPECT_EQ(s.history[3].agent_id, "sox1");
+  EXPECT_EQ(s.history[4].agent_id, "sox0");
+  EXPECT_EQ(s.history[4].step, 400u);
+  for (uint64_t k = 0; k < 2 * kDriveHistory; ++k) a.request(ask(k % 2 ? "sox0" : "sox1", "sc0", true), 500 + k);
+  const auto later = a.status("sim0", Decision{});
+  ASSERT_EQ(later.history.size(), kDriveHistory) << "bounded";
+  EXPECT_EQ(later.history.back().step, 500 + 2 * kDriveHistory - 1);
+  EXPECT_EQ(later.history.back().agent_id, later.agent_id);
+}
+
 }  // namespace
 }  // namespace lpz::drive

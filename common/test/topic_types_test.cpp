@@ -48,7 +48,7 @@ std::map<std::string, IdlStruct> idl_structs() {
 // Structs nested in topic types (not topics themselves) have field lists too.
 const std::map<std::string, std::vector<std::string>> kFieldLists = {
     LPZ_ALL_TOPIC_TYPES(LPZ_TOPIC_FIELD_LIST) LPZ_FIELD_LIST(Parameter) LPZ_FIELD_LIST(BodyShape)
-        LPZ_FIELD_LIST(RaySensor)};
+        LPZ_FIELD_LIST(RaySensor) LPZ_FIELD_LIST(DriveChange)};
 #define LPZ_TOPIC_NAME(Type, id) #Type,
 const std::vector<std::string> kTopicTypes = {LPZ_ALL_TOPIC_TYPES(LPZ_TOPIC_NAME)};
 

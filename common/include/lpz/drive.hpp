@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "lpz/topics.hpp"
 
@@ -49,7 +50,8 @@ std::string describe(const Decision& decision, const std::string& robot_id);
 
 class DriveArbiter {
  public:
-  DriveArbiter(std::string robot_id, std::string robot_kind);
+  // `incarnation`: the server's (lpz::new_incarnation()), which every status carries.
+  DriveArbiter(std::string robot_id, std::string robot_kind, uint64_t incarnation = 0);
 
   // Whether `request` is meant for this robot: by id whatever its state; by kind or any robot only
   // while free or driven by the requester. A detach: if the requester drives it.
@@ -71,8 +73,8 @@ class DriveArbiter {
   // A motor frame from `agent_id`: true if the driver sent it; others are counted (foreign_frames).
   bool from_driver(const std::string& agent_id);
 
-  // The status to publish: after a refusal it names the refused agent and why. Its message is
-  // describe(decision), or `message`.
+  // The status to publish: after a refusal it names the refused agent and why; its history the
+  // last kDriveHistory spans (from step 0: free). Its message is describe(decision), or `message`.
   DriveStatus status(const std::string& sim_id, const Decision& decision) const;
   DriveStatus status(const std::string& sim_id, const Decision& decision, std::string message) const;
 
@@ -87,8 +89,11 @@ class DriveArbiter {
  private:
   Decision drive_by(const std::string& agent, Change change, uint64_t step);
   Decision free(Change change, uint64_t step);
+  void begin_span(uint64_t step);
 
   std::string robot_id_, robot_kind_;
+  uint64_t incarnation_ = 0;
+  std::vector<DriveChange> history_;  // the spans so far, the current one last (at most kDriveHistory)
   std::string driver_;              // "" when free
   bool lost_ = false;               // free because the driver died
   uint64_t since_ = 0;

@@ -22,6 +22,11 @@ inline constexpr std::size_t kMaxIdLength = 11;
 // holds characters other than [A-Za-z0-9_-].
 void validate_id(std::string_view id, std::string_view what);
 
+// A server's incarnation (SensorFrame::incarnation): a random number drawn once per process start,
+// never 0, so that a restarted server's frames (whose steps begin at 0 again) are told from frames
+// of the one before sent again.
+uint64_t new_incarnation();
+
 struct RobotDescription {
   std::string robot_id;
   std::string kind;
@@ -40,6 +45,7 @@ struct SensorFrame {
   uint64_t step = 0;
   double sim_time = 0;
   std::vector<double> values;
+  uint64_t incarnation = 0;  // which start of its server (see the IDL)
 };
 
 struct RobotPose {
@@ -50,6 +56,7 @@ struct RobotPose {
   std::array<double, 4> orientation{0, 0, 0, 1};
   std::array<double, 3> linear_velocity{};
   std::array<double, 3> angular_velocity{};
+  uint64_t incarnation = 0;
   // Channel names as recorded by the logger, in this order.
   static const std::vector<std::string>& channel_names();
   std::vector<double> values() const;
@@ -60,6 +67,7 @@ struct MotorFrame {
   std::string agent_id;
   uint64_t step = 0;
   std::vector<double> values;
+  uint64_t incarnation = 0;  // of the SensorFrame it answers
 };
 
 // ---- the scene (see idl/lpzdds.idl) ----
@@ -113,6 +121,7 @@ struct BodyPoses {
   uint64_t step = 0;
   double sim_time = 0;
   std::vector<double> poses;  // kPoseValuesPerBody per body
+  uint64_t incarnation = 0;
 };
 
 struct InternalsDescription {
@@ -127,7 +136,7 @@ struct InternalsFrame {
   std::string agent_id;
   uint64_t step = 0;
   double sim_time = 0;
-  std::vector<double> values;
+  std::vector<double> values;  uint64_t incarnation = 0;  // of the SensorFrame of step `step`
 };
 
 struct Parameter {
@@ -217,6 +226,14 @@ enum class DriveState : int32_t { free, driven, lost };
 // Why an attach request was refused; none: the status refuses nobody.
 enum class DriveRefusal : int32_t { none, driven };
 
+// One span of a robot's drive: from `step` on driven by `agent_id`, or free.
+struct DriveChange {
+  std::string agent_id;
+  DriveState state = DriveState::free;
+  uint64_t step = 0;
+};
+inline constexpr std::size_t kDriveHistory = 32;  // DriveStatus::history holds at most this many
+
 struct DriveStatus {
   std::string robot_id;
   std::string agent_id;
@@ -226,6 +243,8 @@ struct DriveStatus {
   std::string message;  // for people; decisions read the fields
   std::string refused_agent;  // the agent this status refuses, "" none
   DriveRefusal refusal = DriveRefusal::none;
+  uint64_t incarnation = 0;  // of the server; `step` and the history count in it
+  std::vector<DriveChange> history;  // the last spans, oldest first, this one last
 };
 
 struct RecordProgress {
@@ -241,6 +260,7 @@ struct Event {
   std::string kind;
   std::string text;   // for people
   std::string about;  // the node it concerns, "" none: a command's sender (its confirmation)
+  uint64_t incarnation = 0;  // a server's events: its incarnation; 0 other nodes
 };
 
 const char* to_string(NodeRole role);

@@ -57,7 +57,8 @@ class WireArena {
     std::vector<std::vector<T>> arrays;
     std::size_t next = 0;
   };
-  std::tuple<Pool<char*>, Pool<IdBuf>, Pool<lpzdds_Parameter>, Pool<lpzdds_BodyShape>, Pool<lpzdds_RaySensor>>
+  std::tuple<Pool<char*>, Pool<IdBuf>, Pool<lpzdds_Parameter>, Pool<lpzdds_BodyShape>, Pool<lpzdds_RaySensor>,
+             Pool<lpzdds_DriveChange>>
       pools_;
 };
 
@@ -100,6 +101,7 @@ void put(const std::vector<std::string>& p, dds_sequence_lpzdds_Id& w, WireArena
 LPZ_NESTED_PUT(Parameter)
 LPZ_NESTED_PUT(BodyShape)
 LPZ_NESTED_PUT(RaySensor)
+LPZ_NESTED_PUT(DriveChange)
 #undef LPZ_NESTED_PUT
 // A sequence of nested structs (the arena holds the wire array until the next write).
 template <class P, class Seq>
@@ -138,6 +140,7 @@ void get(const dds_sequence_lpzdds_Id& w, std::vector<std::string>& p) {
 LPZ_NESTED_GET(Parameter)
 LPZ_NESTED_GET(BodyShape)
 LPZ_NESTED_GET(RaySensor)
+LPZ_NESTED_GET(DriveChange)
 #undef LPZ_NESTED_GET
 template <class Seq, class P>
 auto get(const Seq& w, std::vector<P>& p) -> decltype(w._release, void()) {

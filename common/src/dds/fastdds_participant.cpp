@@ -82,6 +82,7 @@ void get(const std::vector<Id>& w, std::vector<std::string>& p) {
 LPZ_NESTED(Parameter)
 LPZ_NESTED(BodyShape)
 LPZ_NESTED(RaySensor)
+LPZ_NESTED(DriveChange)
 #undef LPZ_NESTED
 template <class P, class W>
 void put(const std::vector<P>& p, std::vector<W>& w) {

@@ -8,12 +8,12 @@
 
 #define LPZ_FIELDS_RobotDescription(F) \
   F(robot_id) F(kind) F(sim_id) F(world) F(sensor_names) F(motor_names) F(step_size) F(control_interval) F(lockstep) F(pose_interval)
-#define LPZ_FIELDS_SensorFrame(F) F(robot_id) F(step) F(sim_time) F(values)
+#define LPZ_FIELDS_SensorFrame(F) F(robot_id) F(step) F(sim_time) F(values) F(incarnation)
 #define LPZ_FIELDS_RobotPose(F) \
-  F(robot_id) F(step) F(sim_time) F(position) F(orientation) F(linear_velocity) F(angular_velocity)
-#define LPZ_FIELDS_MotorFrame(F) F(robot_id) F(agent_id) F(step) F(values)
+  F(robot_id) F(step) F(sim_time) F(position) F(orientation) F(linear_velocity) F(angular_velocity) F(incarnation)
+#define LPZ_FIELDS_MotorFrame(F) F(robot_id) F(agent_id) F(step) F(values) F(incarnation)
 #define LPZ_FIELDS_InternalsDescription(F) F(agent_id) F(robot_id) F(controller) F(names) F(interval)
-#define LPZ_FIELDS_InternalsFrame(F) F(agent_id) F(step) F(sim_time) F(values)
+#define LPZ_FIELDS_InternalsFrame(F) F(agent_id) F(step) F(sim_time) F(values) F(incarnation)
 #define LPZ_FIELDS_Parameter(F) F(name) F(value) F(min_value) F(max_value) F(help)
 #define LPZ_FIELDS_ParameterState(F) F(owner_id) F(step) F(parameters)
 #define LPZ_FIELDS_ParameterRequest(F) \
@@ -28,16 +28,18 @@
       F(ready_for) F(ready_drivers)
 #define LPZ_FIELDS_AttachRequest(F) F(agent_id) F(robot_id) F(robot_kind) F(take_over) F(detach)
 #define LPZ_FIELDS_DriveStatus(F) \
-  F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message) F(refused_agent) F(refusal)
+  F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message) F(refused_agent) F(refusal) F(incarnation) \
+      F(history)
+#define LPZ_FIELDS_DriveChange(F) F(agent_id) F(state) F(step)
 #define LPZ_FIELDS_RecordProgress(F) F(logger_id) F(robot_id) F(step)
-#define LPZ_FIELDS_Event(F) F(source_id) F(step) F(sim_time) F(kind) F(text) F(about)
+#define LPZ_FIELDS_Event(F) F(source_id) F(step) F(sim_time) F(kind) F(text) F(about) F(incarnation)
 #define LPZ_FIELDS_BodyShape(F) F(name) F(shape) F(size) F(color) F(body) F(position) F(orientation)
 #define LPZ_FIELDS_RaySensor(F) F(channel) F(body) F(origin) F(direction) F(range)
 #define LPZ_FIELDS_RobotGeometry(F) F(robot_id) F(sim_id) F(world) F(body_count) F(shapes) F(rays)
 #define LPZ_FIELDS_WorldGeometry(F)                                                                     \
   F(sim_id) F(world) F(body_count) F(shapes) F(terrain_columns) F(terrain_rows) F(terrain_size) \
       F(terrain_position) F(terrain_color) F(terrain_heights)
-#define LPZ_FIELDS_BodyPoses(F) F(owner_id) F(step) F(sim_time) F(poses)
+#define LPZ_FIELDS_BodyPoses(F) F(owner_id) F(step) F(sim_time) F(poses) F(incarnation)
 
 // The key fields of every topic type (@key in the IDL): what makes an instance,
 // for keep-last histories of in-process delivery.

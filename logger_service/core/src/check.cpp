@@ -19,11 +19,18 @@ bool CheckReport::ok() const {
 }
 
 namespace {
-// The spans in which `robot` was driven, from the logger's driver events.
-std::vector<DriveSpan> drive_spans(const std::vector<EventRow>& events, const std::string& robot) {
+// Whether an event belongs to a stream's incarnation: its own, or one that names none (a node that
+// does not tell, an older recording).
+bool of_incarnation(const EventRow& e, uint64_t incarnation) {
+  return e.incarnation == 0 || e.incarnation == incarnation;
+}
+
+// The spans in which `robot` was driven in an incarnation, from the logger's driver events.
+std::vector<DriveSpan> drive_spans(const std::vector<EventRow>& events, const std::string& robot,
+                                   uint64_t incarnation) {
   std::vector<DriveSpan> spans;
   for (const auto& e : events) {
-    if (e.source != robot) continue;
+    if (e.source != robot || !of_incarnation(e, incarnation)) continue;
     if (e.kind == kDriverEvent) spans.push_back(DriveSpan{e.step, !e.text.empty(), false, e.text});
     if (e.kind == kDriverDiedEvent) spans.push_back(DriveSpan{e.step, false, true, ""});
   }
@@ -36,11 +43,11 @@ struct StreamBounds {
   bool sensors_from_zero = false, motors_from_zero = false;
   uint64_t server_steps = 0;  // 0: unknown
 };
-StreamBounds stream_bounds(const std::vector<EventRow>& events, const std::string& robot) {
+StreamBounds stream_bounds(const std::vector<EventRow>& events, const std::string& robot, uint64_t incarnation) {
   StreamBounds b;
   std::string server;
   for (const auto& e : events)
-    if (e.kind == kFromStepZeroEvent && e.source == robot) {
+    if (e.kind == kFromStepZeroEvent && e.source == robot && of_incarnation(e, incarnation)) {
       const auto f = parse_from_step_zero(e.text);
       server = f.server;
       b.sensors_from_zero = f.sensors;
@@ -48,25 +55,8 @@ StreamBounds stream_bounds(const std::vector<EventRow>& events, const std::strin
     }
   if (!server.empty())
     for (const auto& e : events)
-      if (e.kind == kRunEndEvent && e.source == server) b.server_steps = e.step;
+      if (e.kind == kRunEndEvent && e.source == server && of_incarnation(e, incarnation)) b.server_steps = e.step;
   return b;
-}
-
-// The stream as the database tells it, for the one rule of what it should hold (account_stream).
-StreamFacts facts_of(const std::string& kind, const SourceStats& stats, const StepGapFinder& held,
-                     const std::vector<DriveSpan>& spans, bool per_step, const StreamBounds& b, uint32_t interval) {
-  StreamFacts f;
-  f.kind = kind;
-  f.stats = held.bounded(stats);  // the stored steps' bounds, the gaps between them
-  f.stats.gaps = 0;
-  for (const auto& g : held.gaps()) f.stats.gaps += (g.next_step - g.after_step) / (interval ? interval : 1) - 1;
-  f.gaps = held.gaps();
-  f.per_step = per_step;
-  f.spans = spans;
-  f.server_steps = b.server_steps;
-  f.from_step_zero = kind == "motors" ? b.motors_from_zero : b.sensors_from_zero;
-  f.interval = interval;
-  return f;
 }
 }  // namespace
 
@@ -81,23 +71,36 @@ CheckReport check(const Reader& reader, int64_t run) {
     // A robot's motors come only while it is driven, an agent's internals only while it drives: a jump
     // over steps in which the robot ran free is no loss, nor one over the last steps of a driver that
     // died (the logger's own account).
-    std::vector<DriveSpan> spans;
-    if (source.kind == "motors") spans = drive_spans(events, source.name);
-    if (source.kind == "internals" && !source.robot.empty())
-      spans = spans_of_driver(drive_spans(events, source.robot), source.name);
+    // Per incarnation of the stream's server (a restarted server's steps begin again).
+    const auto spans_of = [&](uint64_t incarnation) {
+      std::vector<DriveSpan> spans;
+      if (source.kind == "motors") spans = drive_spans(events, source.name, incarnation);
+      if (source.kind == "internals" && !source.robot.empty())
+        spans = spans_of_driver(drive_spans(events, source.robot, incarnation), source.name);
+      return spans;
+    };
+    bool driven_stream = false;
+    const auto held = reader.steps_by_incarnation(source);
+    for (const auto& h : held) driven_stream = driven_stream || !spans_of(h.incarnation).empty();
     reader.for_each_step(source, [&](uint64_t step) { recount.observe(step); });
     result.rows = reader.row_count(source);
     const bool per_step = (source.kind == "sensors" || source.kind == "motors") && source.step_interval <= 1;
-    if (per_step || !spans.empty()) {
+    if (per_step || driven_stream) {
       // What is absent from the steps held (sorted: two writers during a hot swap interleave), within the
       // bounds the logger knew (a lost step 0 counts), and between the stored steps alone.
-      StepGapFinder held(source.step_interval);
-      reader.for_each_distinct_step(source, [&](uint64_t step) { held.observe(step); });
-      const auto bounds = stream_bounds(events, source.name);
-      const auto account = account_stream(
-          facts_of(source.kind, recount.stats(), held, spans, per_step, bounds, source.step_interval));
-      const auto between = account_stream(
-          facts_of(source.kind, recount.stats(), held, spans, per_step, StreamBounds{}, source.step_interval));
+      const auto bounds_of = [&](bool with_bounds) {
+        return [&, with_bounds](uint64_t incarnation) {
+          IncarnationBounds b;
+          b.spans = spans_of(incarnation);
+          if (!with_bounds) return b;
+          const auto known = stream_bounds(events, source.name, incarnation);
+          b.server_steps = known.server_steps;
+          b.from_step_zero = source.kind == "motors" ? known.motors_from_zero : known.sensors_from_zero;
+          return b;
+        };
+      };
+      const auto account = account_incarnations(source.kind, per_step, source.step_interval, held, bounds_of(true));
+      const auto between = account_incarnations(source.kind, per_step, source.step_interval, held, bounds_of(false));
       result.missing = account.absent.missing;
       result.outside = account.absent.missing - std::min(account.absent.missing, between.absent.missing);
       result.while_free = account.absent.while_free;

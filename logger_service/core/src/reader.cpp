@@ -118,13 +118,14 @@ std::vector<SourceInfo> Reader::sources(int64_t run) const {
 }
 
 std::vector<EventRow> Reader::events(int64_t run) const {
-  auto q = impl_->db.prepare(
-      "SELECT source, step, sim_time, kind, text FROM events WHERE run_id = ? ORDER BY id");
+  const bool with_incarnation = schema::column_exists(impl_->db, "events", "incarnation");
+  auto q = impl_->db.prepare(std::string("SELECT source, step, sim_time, kind, text, ") +
+                             (with_incarnation ? "incarnation" : "NULL") + " FROM events WHERE run_id = ? ORDER BY id");
   q.bind(1, run);
   std::vector<EventRow> rows;
   while (q.step()) {
     rows.push_back({q.column_text(0), as_u64(q, 1), q.column_double(2), q.column_text(3),
-                    q.column_text(4)});
+                    q.column_text(4), as_u64(q, 5)});
   }
   return rows;
 }
@@ -264,6 +265,19 @@ void Reader::for_each_step(const SourceInfo& source,
 void Reader::for_each_distinct_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const {
   auto q = impl_->db.prepare("SELECT DISTINCT step FROM " + sql::quote(source.table) + " ORDER BY step");
   while (q.step()) visit(as_u64(q, 0));
+}
+
+std::vector<HeldSteps> Reader::steps_by_incarnation(const SourceInfo& source) const {
+  std::vector<IncarnationSwitch> switches;
+  if (schema::table_exists(impl_->db, "incarnations")) {
+    auto s = impl_->db.prepare("SELECT first_rowid, incarnation FROM incarnations WHERE source_id = ? ORDER BY first_rowid");
+    s.bind(1, source.id);
+    while (s.step()) switches.push_back(IncarnationSwitch{s.column_int(0), as_u64(s, 1)});
+  }
+  IncarnationSorter sorter(std::move(switches));
+  auto q = impl_->db.prepare("SELECT rowid, step FROM " + sql::quote(source.table) + " ORDER BY rowid");
+  while (q.step()) sorter.row(q.column_int(0), as_u64(q, 1));
+  return sorter.finish();
 }
 
 namespace {

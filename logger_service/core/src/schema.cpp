@@ -45,7 +45,12 @@ CREATE TABLE IF NOT EXISTS events(
   id INTEGER PRIMARY KEY,
   run_id INTEGER NOT NULL REFERENCES runs(id),
   source TEXT NOT NULL, step INTEGER NOT NULL, sim_time REAL NOT NULL,
-  kind TEXT NOT NULL, text TEXT NOT NULL);
+  kind TEXT NOT NULL, text TEXT NOT NULL,
+  incarnation INTEGER);
+CREATE TABLE IF NOT EXISTS incarnations(
+  source_id INTEGER NOT NULL REFERENCES sources(id),
+  first_rowid INTEGER NOT NULL, incarnation INTEGER NOT NULL,
+  PRIMARY KEY(source_id, first_rowid));
 CREATE TABLE IF NOT EXISTS parameter_changes(
   id INTEGER PRIMARY KEY,
   run_id INTEGER NOT NULL REFERENCES runs(id),
@@ -79,7 +84,15 @@ void create(sql::Database& db) {
                              std::to_string(kSchemaVersion) + ")");
   }
   db.exec(kFixedTables);
+  // Databases written before events had an incarnation get the column (NULL: none).
+  if (!column_exists(db, "events", "incarnation")) db.exec("ALTER TABLE events ADD COLUMN incarnation INTEGER");
   db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+}
+
+bool column_exists(sql::Database& db, const std::string& table, const std::string& column) {
+  auto query = db.prepare("SELECT 1 FROM pragma_table_info(?) WHERE name = ?");
+  query.bind(1, table).bind(2, column);
+  return query.step();
 }
 
 bool table_exists(sql::Database& db, const std::string& name) {

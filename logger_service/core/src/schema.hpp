@@ -17,6 +17,8 @@ void create(sql::Database& db);
 // True if a table or view of that name exists (SQLite compares names
 // case-insensitively, so do we).
 bool table_exists(sql::Database& db, const std::string& name);
+// True if `table` has a column named `column`.
+bool column_exists(sql::Database& db, const std::string& table, const std::string& column);
 
 // "<kind>_<name>", or with "_r<run>" and then "_2", "_3", ... appended until
 // neither it nor any of its `parts` continuation tables exists.

@@ -39,6 +39,8 @@ struct Source {
   std::vector<TablePart> parts;
   SequenceTracker sequence;
   bool counters_dirty = false;
+  StepLedger ledger;                         // each (incarnation, step) once
+  std::vector<IncarnationSwitch> switches;   // where each run of rows of one incarnation begins
 };
 
 std::string insert_sql(const std::string& table, const std::vector<std::string>& columns,
@@ -139,14 +141,20 @@ class Store::Impl {
   }
 
   void append(int64_t source_id, uint64_t step, double sim_time, const double* values,
-              std::size_t n) {
+              std::size_t n, uint64_t incarnation) {
     std::lock_guard lock(mutex_);
     auto& source = find(source_id);
-    const auto seen = source.sequence.observe(step);
-    if (seen.verdict == SequenceTracker::Verdict::duplicate) {
+    if (!source.ledger.admit(incarnation, step)) {
+      source.sequence.count_duplicate();
       source.counters_dirty = true;
       return;
     }
+    const bool switched = source.switches.empty() || source.switches.back().incarnation != incarnation;
+    const bool new_incarnation =
+        !source.switches.empty() &&
+        std::none_of(source.switches.begin(), source.switches.end(),
+                     [&](const IncarnationSwitch& s) { return s.incarnation == incarnation; });
+    const auto seen = new_incarnation ? source.sequence.restart(step) : source.sequence.observe(step);
     begin();
     if (n != source.channels.size()) source.sequence.count_malformed();
     if (seen.verdict == SequenceTracker::Verdict::gap) record_gap(source_id, seen, step, sim_time);
@@ -168,6 +176,7 @@ class Store::Impl {
       insert.run();
       if (&part == &source.parts.front()) rowid = db_.last_insert_rowid();
     }
+    if (switched) record_switch(source_id, source, IncarnationSwitch{rowid, incarnation});
     source.counters_dirty = true;
     ++pending_rows_;
     if (pending_rows_ >= kAutoCommitRows ||
@@ -177,12 +186,16 @@ class Store::Impl {
   }
 
   void add_event(int64_t run, const std::string& source, uint64_t step, double sim_time,
-                 const std::string& kind, const std::string& text) {
+                 const std::string& kind, const std::string& text, uint64_t incarnation) {
     std::lock_guard lock(mutex_);
     auto insert = db_.prepare(
-        "INSERT INTO events(run_id, source, step, sim_time, kind, text) VALUES(?,?,?,?,?,?)");
+        "INSERT INTO events(run_id, source, step, sim_time, kind, text, incarnation) VALUES(?,?,?,?,?,?,?)");
     insert.bind(1, run).bind(2, source).bind(3, static_cast<int64_t>(step)).bind(4, sim_time);
     insert.bind(5, kind).bind(6, text);
+    if (incarnation == 0)
+      insert.bind_null(7);
+    else
+      insert.bind(7, static_cast<int64_t>(incarnation));
     write_batched(insert);
   }
 
@@ -264,6 +277,15 @@ class Store::Impl {
     while (q.step()) visit(static_cast<uint64_t>(q.column_int(0)));
   }
 
+  std::vector<HeldSteps> steps_by_incarnation(int64_t source_id) {
+    std::lock_guard lock(mutex_);
+    const auto& source = find(source_id);
+    IncarnationSorter sorter(source.switches);
+    auto q = db_.prepare("SELECT rowid, step FROM " + sql::quote(source.parts.front().table) + " ORDER BY rowid");
+    while (q.step()) sorter.row(q.column_int(0), static_cast<uint64_t>(q.column_int(1)));
+    return sorter.finish();
+  }
+
   std::vector<SourceReport> report() const {
     std::lock_guard lock(mutex_);
     std::vector<SourceReport> reports;
@@ -330,6 +352,15 @@ class Store::Impl {
     insert_gap_->bind(3, static_cast<int64_t>(step)).bind(4, static_cast<int64_t>(seen.missing));
     insert_gap_->bind(5, sim_time);
     insert_gap_->run();
+  }
+
+  void record_switch(int64_t source_id, Source& source, const IncarnationSwitch& s) {
+    source.switches.push_back(s);
+    if (!insert_switch_)
+      insert_switch_.emplace(
+          db_.prepare("INSERT INTO incarnations(source_id, first_rowid, incarnation) VALUES(?,?,?)"));
+    insert_switch_->bind(1, source_id).bind(2, s.first_rowid).bind(3, static_cast<int64_t>(s.incarnation));
+    insert_switch_->run();
   }
 
   Source& find(int64_t id) {
@@ -406,7 +437,7 @@ class Store::Impl {
   std::mutex checkpoint_mutex_;
   mutable std::mutex mutex_;
   std::unordered_map<int64_t, Source> sources_;
-  std::optional<sql::Statement> insert_gap_, update_counters_;
+  std::optional<sql::Statement> insert_gap_, update_counters_, insert_switch_;
   bool in_transaction_ = false;
   std::size_t pending_rows_ = 0;
   Clock::time_point batch_started_;
@@ -471,12 +502,12 @@ int64_t Store::add_source(int64_t run, const std::string& kind, const std::strin
   return impl_->add_source(run, kind, name, channels, options);
 }
 void Store::append(int64_t source, uint64_t step, double sim_time, const double* values,
-                   std::size_t n) {
-  impl_->append(source, step, sim_time, values, n);
+                   std::size_t n, uint64_t incarnation) {
+  impl_->append(source, step, sim_time, values, n, incarnation);
 }
 void Store::add_event(int64_t run, const std::string& source, uint64_t step, double sim_time,
-                      const std::string& kind, const std::string& text) {
-  impl_->add_event(run, source, step, sim_time, kind, text);
+                      const std::string& kind, const std::string& text, uint64_t incarnation) {
+  impl_->add_event(run, source, step, sim_time, kind, text, incarnation);
 }
 void Store::add_parameter_change(int64_t run, const std::string& owner, uint64_t step,
                                  double sim_time, const std::string& name, double old_value,
@@ -501,6 +532,9 @@ SourceStats Store::stats(int64_t source) const { return impl_->stats(source); }
 std::vector<StepGap> Store::gaps(int64_t source) const { return impl_->gaps(source); }
 void Store::for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) const {
   impl_->for_each_distinct_step(source, visit);
+}
+std::vector<HeldSteps> Store::steps_by_incarnation(int64_t source) const {
+  return impl_->steps_by_incarnation(source);
 }
 std::vector<SourceReport> Store::report() const { return impl_->report(); }
 std::size_t Store::pending_rows() const { return impl_->pending_rows(); }
@@ -541,6 +575,37 @@ FromStepZero parse_from_step_zero(const std::string& text) {
   f.sensors = streams.find(" sensors ") != std::string::npos;
   f.motors = streams.find(" motors ") != std::string::npos;
   return f;
+}
+
+std::vector<DriveSpan> spans_of_status(const DriveStatus& status) {
+  const auto span = [](const std::string& agent, DriveState state, uint64_t step) {
+    const bool driven = state == DriveState::driven && !agent.empty();
+    return DriveSpan{step, driven, state == DriveState::lost, driven ? agent : std::string()};
+  };
+  std::vector<DriveSpan> spans;
+  for (const auto& c : status.history) spans.push_back(span(c.agent_id, c.state, c.step));
+  if (spans.empty()) spans.push_back(span(status.agent_id, status.state, status.step));
+  return spans;
+}
+
+namespace {
+bool same_span(const DriveSpan& a, const DriveSpan& b) {
+  return a.from == b.from && a.driven == b.driven && a.driver_died == b.driver_died && a.driver == b.driver;
+}
+}  // namespace
+
+std::vector<DriveSpan> merge_drive_spans(const std::vector<DriveSpan>& known, const std::vector<DriveSpan>& told,
+                                         std::vector<DriveSpan>* added) {
+  if (told.empty()) return known;
+  std::vector<DriveSpan> merged;
+  for (const auto& s : known)
+    if (s.from < told.front().from) merged.push_back(s);
+  for (const auto& s : told) {
+    merged.push_back(s);
+    const bool new_span = std::none_of(known.begin(), known.end(), [&](const DriveSpan& k) { return same_span(k, s); });
+    if (new_span && added) added->push_back(s);
+  }
+  return merged;
 }
 
 std::vector<DriveSpan> spans_of_driver(const std::vector<DriveSpan>& robot_spans, const std::string& agent) {
@@ -606,6 +671,61 @@ DrivenAccount account_driven_frames(const SourceStats& stats, const std::vector<
   }
   account.expected = stats.received + account.absent.missing;
   return account;
+}
+
+IncarnationSorter::IncarnationSorter(std::vector<IncarnationSwitch> switches) : switches_(std::move(switches)) {
+  held_.push_back(HeldSteps{switches_.empty() ? 0 : switches_.front().incarnation, {}});
+}
+
+void IncarnationSorter::row(int64_t rowid, uint64_t step) {
+  while (next_ < switches_.size() && rowid >= switches_[next_].first_rowid) {
+    const uint64_t incarnation = switches_[next_++].incarnation;
+    const auto it = std::find_if(held_.begin(), held_.end(), [&](const HeldSteps& h) { return h.incarnation == incarnation; });
+    current_ = static_cast<std::size_t>(it - held_.begin());
+    if (it == held_.end()) held_.push_back(HeldSteps{incarnation, {}});
+  }
+  held_[current_].steps.push_back(step);
+}
+
+std::vector<HeldSteps> IncarnationSorter::finish() {
+  for (auto& h : held_) {
+    std::sort(h.steps.begin(), h.steps.end());
+    h.steps.erase(std::unique(h.steps.begin(), h.steps.end()), h.steps.end());
+  }
+  // An incarnation without rows (the first placeholder when the first switch is after row 1) is none.
+  held_.erase(std::remove_if(held_.begin(), held_.end(), [](const HeldSteps& h) { return h.steps.empty(); }),
+              held_.end());
+  return std::move(held_);
+}
+
+DrivenAccount account_incarnations(const std::string& kind, bool per_step, uint32_t interval,
+                                   const std::vector<HeldSteps>& held,
+                                   const std::function<IncarnationBounds(uint64_t incarnation)>& bounds_of) {
+  DrivenAccount total;
+  const std::vector<HeldSteps> none{HeldSteps{}};  // a stream without frames may still have been due
+  for (const auto& h : held.empty() ? none : held) {
+    StepGapFinder finder(interval);
+    for (uint64_t step : h.steps) finder.observe(step);
+    SourceStats stats;
+    stats.received = h.steps.size();
+    StreamFacts f;
+    f.kind = kind;
+    f.stats = finder.bounded(stats);
+    for (const auto& g : finder.gaps()) f.stats.gaps += (g.next_step - g.after_step) / (interval ? interval : 1) - 1;
+    f.gaps = finder.gaps();
+    f.per_step = per_step;
+    f.interval = interval;
+    IncarnationBounds b = bounds_of(h.incarnation);
+    f.spans = std::move(b.spans);
+    f.server_steps = b.server_steps;
+    f.from_step_zero = b.from_step_zero;
+    const DrivenAccount a = account_stream(f);
+    total.expected += a.expected;
+    total.absent.while_free += a.absent.while_free;
+    total.absent.with_dead_driver += a.absent.with_dead_driver;
+    total.absent.missing += a.absent.missing;
+  }
+  return total;
 }
 
 uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool from_step_zero) {

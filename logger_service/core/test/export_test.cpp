@@ -321,14 +321,14 @@ TEST(Check, ALostFirstOrLastFrameIsALossWhenTheStreamWasDueFromStepZero) {
   }
 }
 
-// A hot swap: both agents answer steps 4..6, their frames interleaved in the
-// table. Nothing is missing; losing step 8 is.
+// A hot swap: both agents answer steps 4..6, the old one's 5 after the new
+// one's 6 and 7 in the table. Nothing is missing; losing step 8 is.
 TEST(Check, AHotSwapsInterleavedAnswersAreNoLoss) {
   test::TempDir dir;
   const auto path = dir.file("swap.sqlite");
   for (const bool lose_one : {false, true}) {
     const auto report = check_stream(path, "motors", "r", {{0, kDriverEvent, "first"}, {4, kDriverEvent, "second"}},
-                                     {0, 1, 2, 3, 4, 5, 4, 6, 5, 7, 6, 8, 9}, lose_one ? 8 : -1);
+                                     {0, 1, 2, 3, 4, 4, 6, 7, 5, 6, 8, 9}, lose_one ? 8 : -1);
     ASSERT_EQ(report.sources.size(), 1u);
     EXPECT_EQ(report.sources[0].missing, lose_one ? 1u : 0u);
     EXPECT_EQ(report.sources[0].ok(), !lose_one);
@@ -350,6 +350,47 @@ TEST(Check, InternalsOfAnAgentRestartedUnderItsIdSkipNothingWhileFree) {
     EXPECT_EQ(report.sources[0].while_free, 5u);
     EXPECT_EQ(report.sources[0].missing, lose_one ? 1u : 0u);
     EXPECT_EQ(report.sources[0].ok(), !lose_one);
+  }
+}
+
+// A run across a server restart, the logger there late for the first start (steps 50..99 of 100)
+// and from step 0 of the second (0..29 of 30). A scan of the stream's distinct steps would count
+// the steps 30..49 between them as lost; per incarnation none is, but a frame lost in the second
+// start is (its last one, 29, and 10).
+TEST(Check, CountsARunAcrossAServerRestartPerIncarnation) {
+  test::TempDir dir;
+  const auto path = dir.file("restart.sqlite");
+  const uint64_t first = 11, second = 22;
+  for (const bool lose_one : {false, true}) {
+    int64_t run = 0;
+    {
+      auto store = Store::open(path);
+      run = store.begin_run({});
+      const auto s = store.add_source(run, "sensors", "r", {"x[0]"});
+      const auto m = store.add_source(run, "motors", "r", {"y[0]"});
+      store.add_event(run, "r", 0, 0, kDriverEvent, "agent", first);
+      for (uint64_t step = 50; step < 100; ++step) {
+        store.append(s, step, 0, {1.0}, first);
+        store.append(m, step, 0, {1.0}, first);
+      }
+      store.add_event(run, "sim1", 100, 1.0, kRunEndEvent, "100 steps", first);
+      store.add_event(run, "r", 0, 0, kDriverEvent, "", second);
+      store.add_event(run, "r", 0, 0, kDriverEvent, "agent", second);
+      store.add_event(run, "r", 0, 0, kFromStepZeroEvent, from_step_zero_text("sim1", true, true), second);
+      for (uint64_t step = 0; step < 29; ++step) {  // the last one (29) lost: due up to run_end
+        if (lose_one && step == 10) continue;
+        store.append(s, step, 0, {1.0}, second);
+        store.append(m, step, 0, {1.0}, second);
+      }
+      store.add_event(run, "sim1", 30, 0.3, kRunEndEvent, "30 steps", second);
+    }
+    const auto report = check(Reader::open(path), run);
+    ASSERT_EQ(report.sources.size(), 2u);
+    for (const auto& r : report.sources) {
+      EXPECT_EQ(r.restarts, 1u);
+      EXPECT_EQ(r.missing, lose_one ? 2u : 1u) << r.source.kind << ": the second start's step 29 (and 10)";
+      EXPECT_EQ(r.outside, 1u);
+    }
   }
 }
 

@@ -179,16 +179,18 @@ DrivenAccount account(const MotorStream& m, uint64_t server_steps, bool from_ste
   return account_driven_frames(m.stats, m.gaps, server_steps, from_step_zero, spans);
 }
 
-// A hot swap at step 4: the old agent still answers 4..6 while the new one
-// answers from 4 on, the frames interleaved; step 8 is lost. In arrival order
-// the stream jumps (5 -> 7, a "gap" the new agent fills); sorted, only 8 is absent.
+// A hot swap: the old agent's answer to 5 comes after the new one's to 6 and 7
+// (both answer 7: stored once); step 8 is lost. In arrival order the stream
+// jumps (4 -> 6, a "gap" the old agent fills); sorted, only 8 is absent.
 TEST(Store, GivesTheStepsHeldSortedWhateverTheArrivalOrder) {
   test::TempDir dir;
   auto store = Store::open(dir.file("swap.sqlite"));
   const auto run = store.begin_run({});
   const auto m = store.add_source(run, "motors", "r", {"y[0]"});
-  for (uint64_t step : {0, 1, 2, 3, 4, 5, 4, 6, 5, 7, 6, 9, 10}) store.append(m, step, 0, {1.0});
+  // The new driver's 6 and 7 overtake the old one's 5; both answer 7 (the repeat is dropped).
+  for (uint64_t step : {0, 1, 2, 3, 4, 6, 5, 7, 7, 9, 10}) store.append(m, step, 0, {1.0});
   EXPECT_GT(store.stats(m).restarts, 0u) << "the arrival order went backwards";
+  EXPECT_EQ(store.stats(m).duplicates, 1u);
   std::vector<uint64_t> held;
   store.for_each_distinct_step(m, [&](uint64_t step) { held.push_back(step); });
   EXPECT_EQ(held, (std::vector<uint64_t>{0, 1, 2, 3, 4, 5, 6, 7, 9, 10}));
@@ -200,6 +202,109 @@ TEST(Store, GivesTheStepsHeldSortedWhateverTheArrivalOrder) {
   const auto a = account_driven_frames(finder.bounded(store.stats(m)), finder.gaps(), 11, true, {{0, true, false, "a"}});
   EXPECT_EQ(a.absent.missing, 1u) << "step 8";
   EXPECT_EQ(a.expected, store.stats(m).received + 1);
+}
+
+// Cyclone sends a writer's history again to a reader that matches it again after an outage
+// longer than the participant lease: the steps of the incarnation we hold are dropped, the ones
+// we missed meanwhile stored. A restarted server (a new incarnation) begins at step 0 again: stored.
+TEST(Store, StoresEachStepOfAnIncarnationOnce) {
+  test::TempDir dir;
+  const auto path = dir.file("replay.sqlite");
+  const uint64_t first = 0x1234567890abcdefull, second = 0xfedcba0987654321ull;
+  {
+    auto store = Store::open(path);
+    const auto run = store.begin_run({});
+    const auto s = store.add_source(run, "sensors", "r", {"x[0]"});
+    for (uint64_t step = 0; step < 100; ++step) store.append(s, step, 0.01 * step, {1.0}, first);
+    for (uint64_t step = 40; step < 150; ++step) store.append(s, step, 0.01 * step, {2.0}, first);  // the history again
+    for (uint64_t step = 0; step < 30; ++step) store.append(s, step, 0.01 * step, {3.0}, second);   // restarted
+    for (uint64_t step = 140; step < 150; ++step) store.append(s, step, 0.01 * step, {4.0}, first);  // late, again
+    const auto stats = store.stats(s);
+    EXPECT_EQ(stats.received, 180u);
+    EXPECT_EQ(stats.duplicates, 70u);
+    EXPECT_EQ(stats.restarts, 1u) << "only the new incarnation starts again";
+    EXPECT_EQ(stats.gaps, 0u);
+    const auto held = store.steps_by_incarnation(s);
+    ASSERT_EQ(held.size(), 2u);
+    EXPECT_EQ(held[0].incarnation, first);
+    EXPECT_EQ(held[0].steps.size(), 150u);
+    EXPECT_EQ(held[0].steps.back(), 149u);
+    EXPECT_EQ(held[1].incarnation, second);
+    EXPECT_EQ(held[1].steps.size(), 30u);
+  }
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "sensors_r")"), 180);
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM "sensors_r" WHERE "x[0]" = 2.0)"), 50) << "the missed steps 100..149";
+  EXPECT_EQ(query_int(path, R"(SELECT count(*) FROM (SELECT step FROM "sensors_r" GROUP BY step HAVING count(*) > 1))"), 30)
+      << "steps 0..29 twice: once per incarnation";
+  EXPECT_EQ(query_int(path, "SELECT count(*) FROM incarnations"), 2);
+  EXPECT_EQ(query_int(path, "SELECT duplicates FROM sources"), 70);
+}
+
+TEST(StepLedger, KeepsABoundedWindowOfTheNewestIncarnations) {
+  StepLedger ledger;
+  for (uint64_t step = 0; step < 3 * StepLedger::kWindow; ++step) ASSERT_TRUE(ledger.admit(7, step));
+  EXPECT_FALSE(ledger.admit(7, 3 * StepLedger::kWindow - 1));
+  EXPECT_FALSE(ledger.admit(7, 2 * StepLedger::kWindow + 5)) << "within the window: a repeat";
+  EXPECT_TRUE(ledger.admit(7, 10)) << "below the window no writer's history reaches: taken as new, not dropped";
+  EXPECT_TRUE(ledger.admit(8, 10)) << "another incarnation";
+  EXPECT_FALSE(ledger.admit(8, 10));
+  EXPECT_FALSE(ledger.admit(7, 3 * StepLedger::kWindow - 2)) << "the one before is still held";
+  EXPECT_TRUE(ledger.admit(9, 0)) << "a third";
+  EXPECT_FALSE(ledger.admit(8, 10));
+  EXPECT_TRUE(ledger.admit(7, 3 * StepLedger::kWindow - 2)) << "the oldest is let go: its frames are taken as new";
+}
+
+TEST(IncarnationSorter, SortsRowsIntoTheirIncarnations) {
+  // Rows 1..3 of a, 4..5 of b, 6 of a again (a late frame of the old server), 7 of b.
+  IncarnationSorter sorter({{1, 10}, {4, 20}, {6, 10}, {7, 20}});
+  const std::vector<uint64_t> steps{5, 6, 7, 0, 1, 8, 2};
+  for (std::size_t i = 0; i < steps.size(); ++i) sorter.row(static_cast<int64_t>(i + 1), steps[i]);
+  const auto held = sorter.finish();
+  ASSERT_EQ(held.size(), 2u);
+  EXPECT_EQ(held[0].incarnation, 10u);
+  EXPECT_EQ(held[0].steps, (std::vector<uint64_t>{5, 6, 7, 8}));
+  EXPECT_EQ(held[1].incarnation, 20u);
+  EXPECT_EQ(held[1].steps, (std::vector<uint64_t>{0, 1, 2}));
+  IncarnationSorter none({});
+  none.row(1, 3);
+  none.row(2, 3);
+  ASSERT_EQ(none.finish().size(), 1u) << "an older recording: one incarnation";
+}
+
+// A DriveStatus keeps its robot's last spans, so that a logger cut off while the driver changed
+// (it gets only the newest status: keep last 1) learns the spans it missed.
+TEST(DriverSpans, AStatusHistoryAddsTheSpansALoggerMissed) {
+  DriveStatus status;
+  status.agent_id = "a";
+  status.state = DriveState::driven;
+  status.step = 600;
+  status.history = {{"", DriveState::free, 0}, {"a", DriveState::driven, 0}, {"", DriveState::lost, 500},
+                    {"a", DriveState::driven, 600}};
+  const auto told = spans_of_status(status);
+  ASSERT_EQ(told.size(), 4u);
+  EXPECT_TRUE(told[2].driver_died);
+  EXPECT_FALSE(told[2].driven);
+  const std::vector<DriveSpan> known{{0, false, false, ""}, {0, true, false, "a"}};
+  std::vector<DriveSpan> added;
+  const auto merged = merge_drive_spans(known, told, &added);
+  ASSERT_EQ(merged.size(), 4u);
+  ASSERT_EQ(added.size(), 2u);
+  EXPECT_EQ(added[0].from, 500u);
+  EXPECT_EQ(added[1].from, 600u);
+  // The steps 510..590 the robot ran free are no loss, which only the history tells.
+  const auto a = account_driven_frames(received_steps(0, 700, 99), {{500, 600}}, 0, false, merged);
+  EXPECT_EQ(a.absent.missing, 0u);
+  EXPECT_EQ(a.absent.while_free, 99u);
+  const auto without = account_driven_frames(received_steps(0, 700, 99), {{500, 600}}, 0, false, known);
+  EXPECT_EQ(without.absent.missing, 99u) << "the newest status alone: the free steps look lost";
+  // A history that begins later keeps what was known before it; a status without one is its own span.
+  DriveStatus old_server;
+  old_server.agent_id = "b";
+  old_server.state = DriveState::driven;
+  old_server.step = 700;
+  const auto later = merge_drive_spans(merged, spans_of_status(old_server));
+  ASSERT_EQ(later.size(), 5u);
+  EXPECT_EQ(later.back().driver, "b");
 }
 
 TEST(Store, GivesTheGapsItRecorded) {

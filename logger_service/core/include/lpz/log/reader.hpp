@@ -48,6 +48,7 @@ struct EventRow {
   uint64_t step = 0;
   double sim_time = 0;
   std::string kind, text;
+  uint64_t incarnation = 0;  // the server incarnation it belongs to; 0 none (or an older database)
 };
 
 struct ParameterChangeRow {
@@ -117,6 +118,9 @@ class Reader {
   void for_each_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const;
   // Each stored step once, in increasing order (what a stream holds, whatever the arrival order).
   void for_each_distinct_step(const SourceInfo& source, const std::function<void(uint64_t)>& visit) const;
+  // Each stored step once per incarnation of the stream's server (Store::steps_by_incarnation); a
+  // recording without incarnations (an older one) is one, incarnation 0.
+  std::vector<HeldSteps> steps_by_incarnation(const SourceInfo& source) const;
 
   // The scene of a run as a view draws it (the `scene` table, parsed back, by sim and name;
   // empty for a recording without one). Throws std::runtime_error naming the

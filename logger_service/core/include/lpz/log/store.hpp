@@ -87,6 +87,14 @@ struct DriveSpan {
   bool driver_died = false;
   std::string driver;  // the agent driving (empty when free)
 };
+// The spans a DriveStatus tells (its history, oldest first; a server that sends
+// none: the status itself).
+std::vector<DriveSpan> spans_of_status(const DriveStatus& status);
+// The spans known of a robot's incarnation with those of a status added: from
+// the status's oldest span on its history holds; the spans it adds are
+// appended to `added` (for the logger's driver events).
+std::vector<DriveSpan> merge_drive_spans(const std::vector<DriveSpan>& known, const std::vector<DriveSpan>& told,
+                                         std::vector<DriveSpan>* added = nullptr);
 // The spans of one agent: driven while it drove, free otherwise (its death
 // kept, the other agents' spans free).
 std::vector<DriveSpan> spans_of_driver(const std::vector<DriveSpan>& robot_spans, const std::string& agent);
@@ -184,6 +192,43 @@ struct StreamFacts {
 // to its last.
 DrivenAccount account_stream(const StreamFacts& stream);
 
+// A stream's frames belong to incarnations of its server (SensorFrame::incarnation): a restarted
+// server's steps begin again. The store records where each begins (table `incarnations`: the
+// first row of a run of rows of one incarnation), and a stream is accounted per incarnation.
+struct IncarnationSwitch {
+  int64_t first_rowid = 0;  // rows from this one on (in rowid order) are of `incarnation`
+  uint64_t incarnation = 0;
+};
+// The steps a stream holds in one incarnation, sorted, each once.
+struct HeldSteps {
+  uint64_t incarnation = 0;
+  std::vector<uint64_t> steps;
+};
+// The rows of a stream in rowid order, sorted into its incarnations (in the order each first
+// appears; with no switches: one, incarnation 0).
+class IncarnationSorter {
+ public:
+  explicit IncarnationSorter(std::vector<IncarnationSwitch> switches);
+  void row(int64_t rowid, uint64_t step);
+  std::vector<HeldSteps> finish();
+
+ private:
+  std::vector<IncarnationSwitch> switches_;
+  std::size_t next_ = 0;
+  std::size_t current_ = 0;  // index into held_
+  std::vector<HeldSteps> held_;
+};
+// What one incarnation of a stream was due, besides its steps (see StreamFacts).
+struct IncarnationBounds {
+  std::vector<DriveSpan> spans;
+  uint64_t server_steps = 0;
+  bool from_step_zero = false;
+};
+// account_stream over every incarnation of a stream, summed: `bounds_of` gives each one's facts.
+DrivenAccount account_incarnations(const std::string& kind, bool per_step, uint32_t interval,
+                                   const std::vector<HeldSteps>& held,
+                                   const std::function<IncarnationBounds(uint64_t incarnation)>& bounds_of);
+
 // One source's counters with its identity, for the logger's reports.
 struct SourceReport {
   int64_t id = 0;
@@ -214,13 +259,19 @@ class Store {
   // Buffered in the open transaction; committed by flush(), or automatically
   // after kAutoCommitRows rows or kAutoCommitSeconds. `n` should equal the
   // channel count (otherwise padded with NULL / truncated, counted malformed).
-  void append(int64_t source, uint64_t step, double sim_time, const double* values, std::size_t n);
-  void append(int64_t source, uint64_t step, double sim_time, const std::vector<double>& values) {
-    append(source, step, sim_time, values.data(), values.size());
+  // Each (incarnation, step) of a source is stored once: a repeat is dropped and counted in
+  // `duplicates` (a resent frame, a writer's history sent again); a new incarnation restarts the
+  // sequence (`restarts`) and is recorded in the table `incarnations`.
+  void append(int64_t source, uint64_t step, double sim_time, const double* values, std::size_t n,
+              uint64_t incarnation = 0);
+  void append(int64_t source, uint64_t step, double sim_time, const std::vector<double>& values,
+              uint64_t incarnation = 0) {
+    append(source, step, sim_time, values.data(), values.size(), incarnation);
   }
 
+  // `incarnation`: the server incarnation the event belongs to (0: none), column events.incarnation.
   void add_event(int64_t run, const std::string& source, uint64_t step, double sim_time,
-                 const std::string& kind, const std::string& text);
+                 const std::string& kind, const std::string& text, uint64_t incarnation = 0);
   void add_parameter_change(int64_t run, const std::string& owner, uint64_t step, double sim_time,
                             const std::string& name, double old_value, double new_value,
                             const std::string& changed_by);
@@ -251,6 +302,8 @@ class Store {
   // The steps a source holds so far, in increasing order, each once (a scan
   // of its table sorted by step: for the end of a run, not per frame).
   void for_each_distinct_step(int64_t source, const std::function<void(uint64_t)>& visit) const;
+  // The steps a source holds so far per incarnation (IncarnationSorter), for the end of a run.
+  std::vector<HeldSteps> steps_by_incarnation(int64_t source) const;
   // Every source added through this Store, in the order added.
   std::vector<SourceReport> report() const;
   // Frames waiting in the open transaction (lost on kill -9).
