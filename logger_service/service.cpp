@@ -44,6 +44,7 @@ struct LoggerService::Progress {
   uint64_t published = 0;
   bool any = false;
   Clock::time_point at{};
+  uint64_t incarnation = 0;  // of the server, in which `published` counts
 };
 
 LoggerService::LoggerService(dds::Participant& participant, log::Store& store, int64_t run, LoggerConfig config)
@@ -71,6 +72,12 @@ void LoggerService::discover() {
     driver_[d.robot_id] = d.agent_id;
     // The status's history tells the changes we were cut off from too (keep last 1 gives only the newest).
     auto& spans = drive_spans_[{d.robot_id, d.incarnation}];
+    if (spans.empty()) {
+      // A server's start we did not know (we joined, or it restarted): tell it to wait for us from here,
+      // before its writers' history reaches us, so that nothing falls out of that history meanwhile.
+      progress_writer_.write(RecordProgress{config_.id, d.robot_id, 0, d.incarnation, incarnation_, true});
+      progress_.erase(d.robot_id);
+    }
     std::vector<log::DriveSpan> added;
     spans = log::merge_drive_spans(spans, log::spans_of_status(d), &added);
     double period = 0.01;
@@ -357,21 +364,24 @@ std::size_t LoggerService::record() {
 void LoggerService::publish_progress() {
   const auto now = Clock::now();
   for (const auto& [robot, sim] : robot_sim_) {
-    std::optional<uint64_t> step;
-    bool have_sensors = false;
+    const Stream* sensors = nullptr;
+    for (const auto& s : streams_)
+      if (s->kind == "sensors" && s->name == robot) sensors = s.get();
+    if (!sensors || !sensors->last_step) continue;
+    // In the newest incarnation of the robot's server (the steps count in it).
+    const uint64_t incarnation = sensors->incarnations.back();
+    uint64_t step = *sensors->last_step;
     const auto driver = driver_.find(robot);
     const bool driven = driver != driver_.end() && !driver->second.empty();
-    for (const auto& s : streams_) {
-      if (s->name != robot || !s->last_step) continue;
-      if (s->kind == "sensors") have_sensors = true;
-      else if (s->kind != "motors" || !driven || now - s->last_taken > 1s) continue;
-      step = step ? std::min(*step, *s->last_step) : *s->last_step;
-    }
-    if (!have_sensors) continue;
+    for (const auto& s : streams_)
+      if (s->kind == "motors" && s->name == robot && driven && s->last_step && now - s->last_taken <= 1s &&
+          s->incarnations.back() == incarnation)
+        step = std::min(step, *s->last_step);
     auto& p = progress_[robot];
-    if (p.any && (*step == p.published || (*step < p.published + 32 && now - p.at < 20ms))) continue;
-    progress_writer_.write(RecordProgress{config_.id, robot, *step});
-    p = Progress{*step, true, now};
+    const bool same = p.any && p.incarnation == incarnation;
+    if (same && (step == p.published || (step < p.published + 32 && now - p.at < 20ms))) continue;
+    progress_writer_.write(RecordProgress{config_.id, robot, step, incarnation, incarnation_, false});
+    p = Progress{step, true, now, incarnation};
   }
 }
 

@@ -83,6 +83,7 @@ class LoggerService {
   log::Store& store_;
   int64_t run_;
   LoggerConfig config_;
+  uint64_t incarnation_ = new_incarnation();  // this start of the logger (RecordProgress: a restart begins anew)
   std::shared_ptr<dds::Signal> signal_;
   dds::Reader<RobotDescription> robots_;
   dds::Reader<InternalsDescription> agents_;

@@ -21,8 +21,8 @@ At the end, checked (any failure: exit 1):
   - every frame accounted for: log0's summary names no MISSING frame (frames that died with a killed
     agent are named as such, not missing);
   - no NaN ever sent to a robot: no NULL (NaN) in any motors table of log0's recording;
-  - every recording of log0 passes `lpz_log check`; log1's (killed) recordings are whole (integrity), and
-    any frames its restarted incarnations missed are reported.
+  - every recording of log0 and of log1 (killed and started again, so joining the running servers late)
+    passes `lpz_log check`.
 Prints a table of the figures. Run it inside a network namespace of its own (its DDS stays on loopback)."""
 
 import argparse
@@ -311,14 +311,9 @@ class Soak:
                 r = subprocess.run([self.exe("logger_service", "lpz_log"), "check", "--db", path, "--run", str(run)],
                                    capture_output=True, text=True)
                 verdict = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else r.stderr.strip()
-                killed_logger = os.path.basename(path) == "log1.sqlite"
-                if r.returncode != 0 and killed_logger and "integrity: ok" in r.stdout:
-                    # log1 is killed with -9 and joins again late: what it committed must be whole (integrity),
-                    # its completeness is not asserted (log0's is). A restarted log1 was seen to miss a few
-                    # frames just after its late join (an open finding, docs/robustness.md): reported here.
-                    verdict = ("REPORTED (the killed and restarted logger; integrity ok): " +
-                               ", ".join(self.loss_sources(r.stdout)))
-                elif r.returncode != 0:
+                # log1's runs too: killed with -9, what it committed must be whole, and a restarted log1 that
+                # joins the running servers late must miss nothing from its first frame on.
+                if r.returncode != 0:
                     failures.append(f"lpz_log check {path} --run {run}: exit {r.returncode}\n{r.stdout}")
                 print(f"lpz_log check {os.path.basename(path)} run {run}: {verdict}")
         for f in failures:
@@ -326,10 +321,6 @@ class Soak:
         if not failures:
             print("soak passed")
         return 1 if failures else 0
-
-    @staticmethod
-    def loss_sources(check_output):
-        return [line.split()[1] for line in check_output.splitlines() if line.startswith("LOSS")]
 
     @staticmethod
     def runs(path):

@@ -494,8 +494,12 @@ void SimServer::take_record_progress() {
   for (const auto& p : progress_inbox_) {
     const bool ours = std::any_of(robots_.begin(), robots_.end(),
                                   [&](const auto& r) { return r->description.robot_id == p.robot_id; });
-    if (ours && logger_flow_.progress(p.logger_id, p.robot_id, p.step, Clock::now()))
-      spdlog::info("logger {} records again; waiting for it again", p.logger_id);
+    // Progress in another start of this server (before a restart) says nothing of this one.
+    if (!ours || (p.incarnation != 0 && p.incarnation != incarnation_)) continue;
+    const bool again = p.joining ? logger_flow_.join(p.logger_id, p.robot_id, Clock::now(), p.logger_incarnation)
+                                 : logger_flow_.progress(p.logger_id, p.robot_id, p.step, Clock::now(),
+                                                         p.logger_incarnation);
+    if (again) spdlog::info("logger {} records again; waiting for it again", p.logger_id);
   }
 }
 

@@ -251,6 +251,9 @@ struct RecordProgress {
   std::string logger_id;
   std::string robot_id;
   uint64_t step = 0;  // every sensor and motor frame of the robot up to this step is taken
+  uint64_t incarnation = 0;  // the server's, in which `step` counts (0: any)
+  uint64_t logger_incarnation = 0;  // the logger's start: one started again under its id begins anew
+  bool joining = false;      // nothing taken yet: wait for me from here (`step` unused)
 };
 
 struct Event {

@@ -31,7 +31,7 @@
   F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message) F(refused_agent) F(refusal) F(incarnation) \
       F(history)
 #define LPZ_FIELDS_DriveChange(F) F(agent_id) F(state) F(step)
-#define LPZ_FIELDS_RecordProgress(F) F(logger_id) F(robot_id) F(step)
+#define LPZ_FIELDS_RecordProgress(F) F(logger_id) F(robot_id) F(step) F(incarnation) F(logger_incarnation) F(joining)
 #define LPZ_FIELDS_Event(F) F(source_id) F(step) F(sim_time) F(kind) F(text) F(about) F(incarnation)
 #define LPZ_FIELDS_BodyShape(F) F(name) F(shape) F(size) F(color) F(body) F(position) F(orientation)
 #define LPZ_FIELDS_RaySensor(F) F(channel) F(body) F(origin) F(direction) F(range)

@@ -12,9 +12,22 @@ void LoggerFlow::expect(const std::string& logger, const std::string& robot, Clo
   update_floor();
 }
 
-bool LoggerFlow::progress(const std::string& logger, const std::string& robot, uint64_t step, Clock::time_point now) {
-  const bool joins = !loggers_.count(logger);
+LoggerFlow::Track& LoggerFlow::track_of(const std::string& logger, uint64_t logger_incarnation) {
   auto& track = loggers_[logger];
+  if (logger_incarnation == 0 || track.incarnation == logger_incarnation) return track;
+  if (track.incarnation != 0) {  // another start than the one we knew (expect() knows none: kept)
+    const bool given_up = track.given_up;
+    track = Track{};
+    track.given_up = given_up;  // until it moves (the caller)
+  }
+  track.incarnation = logger_incarnation;
+  return track;
+}
+
+bool LoggerFlow::progress(const std::string& logger, const std::string& robot, uint64_t step, Clock::time_point now,
+                          uint64_t logger_incarnation) {
+  const bool joins = !loggers_.count(logger);
+  auto& track = track_of(logger, logger_incarnation);
   auto& taken = track.taken[robot];
   bool again = false;
   if (step + 1 > taken || joins) {
@@ -23,6 +36,17 @@ bool LoggerFlow::progress(const std::string& logger, const std::string& robot, u
     again = track.given_up;
     track.given_up = false;
   }
+  update_floor();
+  return again;
+}
+
+bool LoggerFlow::join(const std::string& logger, const std::string& robot, Clock::time_point now,
+                      uint64_t logger_incarnation) {
+  auto& track = track_of(logger, logger_incarnation);
+  track.taken[robot] = 0;
+  track.advanced = now;
+  const bool again = track.given_up;
+  track.given_up = false;
   update_floor();
   return again;
 }

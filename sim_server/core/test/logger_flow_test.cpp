@@ -134,5 +134,40 @@ TEST(LoggerFlow, AGivenUpLoggerIsNotWaitedForToConfirm) {
   EXPECT_TRUE(flow.may_publish(1));
 }
 
+// A logger killed and started again under its id: what the dead one had taken (step 3100) says nothing
+// of the new one, which announces that it joins before the writer's history reaches it. Without that,
+// its progress (from the history's oldest frames on, below 3100) moved nothing, it was not waited for,
+// and frames fell out of the history while it was still taking it.
+TEST(LoggerFlow, ALoggerThatJoinsIsWaitedForFromNothingWhateverItTookBefore) {
+  LoggerFlow flow(256);
+  flow.progress("log1", "r0", 3100, t0);
+  EXPECT_EQ(first_held(flow), 3357u);
+  flow.progress("log1", "r0", 2206, t0 + 1ms);  // the new one's progress, before: holds nothing
+  EXPECT_EQ(first_held(flow), 3357u);
+  EXPECT_FALSE(flow.join("log1", "r0", t0 + 2ms));
+  EXPECT_EQ(first_held(flow), 1u) << "nothing taken: held at once";
+  flow.progress("log1", "r0", 2206, t0 + 3ms);
+  EXPECT_EQ(first_held(flow), 2463u);
+  flow.give_up("log1");
+  EXPECT_TRUE(flow.join("log1", "r0", t0 + 4ms)) << "given up: waited for again";
+  EXPECT_EQ(first_held(flow), 1u);
+}
+
+// The same when the restarted logger's first word is a progress (its joining came after it, or not at
+// all): another start of the logger (RecordProgress.logger_incarnation) begins anew.
+TEST(LoggerFlow, AnotherStartOfALoggerBeginsAnew) {
+  LoggerFlow flow(256);
+  flow.expect("log1", "r0", t0);
+  flow.expect("log1", "r1", t0);
+  flow.progress("log1", "r0", 3100, t0, 7);
+  EXPECT_EQ(first_held(flow), 1u) << "r1's step 0 still to be confirmed: the start expect() knew is kept";
+  flow.progress("log1", "r1", 3100, t0, 7);
+  EXPECT_EQ(first_held(flow), 3357u);
+  flow.progress("log1", "r0", 2206, t0 + 1ms, 7);
+  EXPECT_EQ(first_held(flow), 3357u) << "the same start: late news moves nothing back";
+  flow.progress("log1", "r0", 2206, t0 + 2ms, 8);
+  EXPECT_EQ(first_held(flow), 2463u) << "started again: what the one before took no longer counts";
+}
+
 }  // namespace
 }  // namespace lpz::sim

@@ -29,7 +29,15 @@ class LoggerFlow {
   void expect(const std::string& logger, const std::string& robot, Clock::time_point now);
   // RecordProgress: `logger` has taken `robot`'s frames up to `step`. A logger
   // not expected joins here. Returns true if it had been given up (it moves again).
-  bool progress(const std::string& logger, const std::string& robot, uint64_t step, Clock::time_point now);
+  // `logger_incarnation`: its process's start (0: unknown); a new one (the logger started again under its
+  // id) begins anew, whatever the one before had taken.
+  bool progress(const std::string& logger, const std::string& robot, uint64_t step, Clock::time_point now,
+                uint64_t logger_incarnation = 0);
+  // RecordProgress `joining`: `logger` records `robot` and has taken nothing yet (a logger joining a
+  // running server): waited for from here, whatever it had taken before. Returns true if it had been
+  // given up.
+  bool join(const std::string& logger, const std::string& robot, Clock::time_point now,
+            uint64_t logger_incarnation = 0);
   // Gives up the loggers that took nothing for `timeout`; returns their ids.
   std::vector<std::string> give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout);
   // Gives up a logger that said it stopped (NodeStatus stopped) at once, not after a timeout. True if it
@@ -47,7 +55,10 @@ class LoggerFlow {
     std::map<std::string, uint64_t> taken;  // robot id -> steps taken (newest taken + 1; 0: none yet)
     Clock::time_point advanced;             // when it last took something
     bool given_up = false;                  // silent too long: not waited for until it moves again
+    uint64_t incarnation = 0;               // the logger's start
   };
+  // The track of `logger`, begun anew if it is another start of the logger.
+  Track& track_of(const std::string& logger, uint64_t logger_incarnation);
   void update_floor();
 
   uint32_t window_;
