@@ -58,6 +58,9 @@ class LateLogger(ProcessTest):
         cfg["sim"]["logger_timeout"] = 2
         # More robots (no agent: run with zero motors) make the history the late logger takes longer.
         cfg["sim"]["await_agents"] = False
+        # An agent's internals are not flow-controlled (docs/logging.md): at full speed on a busy machine every
+        # step's would be a second test of that limit.
+        cfg["agents"][0]["internals_interval"] = 20
         cfg["sim"]["robots"] += [{"id": f"sc{i}", "kind": "ShortCircuit", "channels": 16} for i in range(1, 8)]
         path = self.write_config(cfg)
         logger = self.start("log0", [LOGGER, "--config", path, "--dds", dds])
@@ -83,7 +86,7 @@ class LateLogger(ProcessTest):
         runs = [r[0] for r in con.execute("select id from runs order by id")]
         firsts = con.execute("select run_id, kind, first_step, last_step, gaps from sources "
                              "where kind in ('sensors', 'motors') and name = 'sc0' order by run_id, kind").fetchall()
-        holes = con.execute("select s.run_id, s.kind, g.after_step, g.next_step from gaps g "
+        holes = con.execute("select s.run_id, s.kind, s.name, g.after_step, g.next_step from gaps g "
                             "join sources s on s.id = g.source_id").fetchall()
         con.close()
         self.assertEqual(len(runs), 3)
@@ -95,6 +98,8 @@ class LateLogger(ProcessTest):
         print(f"late logger ({dds}), run, kind, first and last step, gaps: {firsts}", file=sys.stderr)
 
     def test_cyclone(self):
+        # Not in ctest: with Cyclone the server may send the history before it has taken the joining, and a
+        # hole of about 20 frames shows in about half of the runs (docs/robustness.md, soak).
         self.check("cyclone")
 
     def test_fastdds(self):
