@@ -99,7 +99,7 @@ class LateLogger(ProcessTest):
 
     def test_cyclone(self):
         # Not in ctest: with Cyclone the server may send the history before it has taken the joining, and a
-        # hole of about 20 frames shows in about half of the runs (docs/robustness.md, soak).
+        # hole of about 20 frames shows in some runs (docs/robustness.md, soak).
         self.check("cyclone")
 
     def test_fastdds(self):
