@@ -21,8 +21,8 @@ At the end, checked (any failure: exit 1):
   - every frame accounted for: log0's summary names no MISSING frame (frames that died with a killed
     agent are named as such, not missing);
   - no NaN ever sent to a robot: no NULL (NaN) in any motors table of log0's recording;
-  - every recording of log0 passes `lpz_log check`; log1's (killed) recordings are whole (integrity), and
-    any frames its restarted incarnations missed are reported.
+  - every recording of log0 passes `lpz_log check`; log1's (killed and started again, so joining the running
+    servers late) are whole (integrity), and any frames they missed are reported.
 Prints a table of the figures. Run it inside a network namespace of its own (its DDS stays on loopback)."""
 
 import argparse
@@ -129,13 +129,6 @@ class Soak:
         self.events = {"agent_killed": 0, "hot_swap": 0, "logger_killed": 0, "param_set": 0, "param_refused": 0,
                        "sim_restarted": 0}
         self.swapped = {}    # robot agent id -> the spare agent id that took over
-        # The streams of sim1's robots and of the agents (and their spares) that drive them.
-        self.sim1_sources = set()
-        for i, agent_id in enumerate(self.agent_ids):
-            if i >= len(self.agent_ids) - 2:  # the last two entries drive s1r0 and s1r1
-                robot = f"s1r{i - len(self.agent_ids) + 2}"
-                self.sim1_sources |= {f"sensors:{robot}", f"motors:{robot}", f"pose:{robot}",
-                                      f"internals:{agent_id}", f"internals:x{i}"}
 
     def exe(self, *parts):
         return os.path.join(self.build, *parts)
@@ -318,16 +311,14 @@ class Soak:
                 r = subprocess.run([self.exe("logger_service", "lpz_log"), "check", "--db", path, "--run", str(run)],
                                    capture_output=True, text=True)
                 verdict = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else r.stderr.strip()
-                killed_logger = os.path.basename(path) == "log1.sqlite"
-                if r.returncode != 0 and killed_logger and "integrity: ok" in r.stdout:
-                    # log1 is killed with -9 and joins again late: what it committed must be whole (integrity),
-                    # its completeness is not asserted (log0's is). A restarted log1 was seen to miss a few
-                    # frames just after its late join (an open finding, docs/robustness.md): reported here.
-                    verdict = ("REPORTED (the killed and restarted logger; integrity ok): " +
-                               ", ".join(self.loss_sources(r.stdout)))
-                elif r.returncode != 0 and self.only_restart_spans(r.stdout):
-                    verdict = ("KNOWN: lpz_log check counts the steps between two incarnations of the restarted "
-                               "sim1 as missing (" + ", ".join(self.loss_sources(r.stdout)) + ")")
+                if r.returncode != 0 and os.path.basename(path) == "log1.sqlite" and "integrity: ok" in r.stdout:
+                    # log1, killed with -9 and started again: what it committed must be whole (integrity). Its
+                    # completeness is reported, not asserted (log0's is): with logger_timeout 1 s on a loaded
+                    # machine a stalled log1 is given up and misses frames mid-run, and internals are not
+                    # flow-controlled (docs/robustness.md).
+                    verdict = "REPORTED (the killed and restarted logger; integrity ok): " + ", ".join(
+                        f"{line.split()[1]} {line.split('missing by step scan ')[1].split(',')[0]} missing"
+                        for line in r.stdout.splitlines() if line.startswith("LOSS"))
                 elif r.returncode != 0:
                     failures.append(f"lpz_log check {path} --run {run}: exit {r.returncode}\n{r.stdout}")
                 print(f"lpz_log check {os.path.basename(path)} run {run}: {verdict}")
@@ -336,18 +327,6 @@ class Soak:
         if not failures:
             print("soak passed")
         return 1 if failures else 0
-
-    @staticmethod
-    def loss_sources(check_output):
-        return [line.split()[1] for line in check_output.splitlines() if line.startswith("LOSS")]
-
-    def only_restart_spans(self, check_output):
-        """Every LOSS is a stream of sim1 (restarted during the soak) that saw its steps go back: the check
-        scans the distinct steps of both incarnations as one sequence, so a logger that joined the first
-        one late sees a hole below where it joined. A known limitation of the check, not a lost frame."""
-        losses = [line for line in check_output.splitlines() if line.startswith("LOSS")]
-        return bool(losses) and all(line.split()[1] in self.sim1_sources and "restarts 0," not in line
-                                    for line in losses)
 
     @staticmethod
     def runs(path):

@@ -165,7 +165,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       auto r = std::make_unique<Robot>();
       r->world = world.get();
       r->index = i;
-      r->drive = drive::DriveArbiter(info.id, info.kind);
+      r->drive = drive::DriveArbiter(info.id, info.kind, incarnation_);
       r->description = RobotDescription{info.id, info.kind, config_.id, world->name(), info.sensor_names,
                                         info.motor_names, world->params().step_size,
                                         static_cast<uint32_t>(world->params().control_interval),
@@ -173,15 +173,18 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
       r->sensors = participant.create_writer<SensorFrame>(topic::sensors(info.id), qos::frames());
       if (config_.pose_interval > 0) r->pose = participant.create_writer<RobotPose>(topic::pose(info.id), qos::frames());
       r->pose_frame.robot_id = info.id;
+      r->pose_frame.incarnation = incarnation_;
       r->geometry = world->robot_geometry(i);
       r->geometry.sim_id = config_.id;
       if (config_.pose_interval > 0 && r->geometry.body_count > 0)
         r->bodies = participant.create_writer<BodyPoses>(topic::bodies(info.id), qos::frames());
       r->bodies_frame.owner_id = info.id;
+      r->bodies_frame.incarnation = incarnation_;
       r->motors = participant.create_reader<MotorFrame>(topic::motors(info.id), qos::motor_reader(), signal_);
       r->x.assign(info.sensor_names.size(), 0.0);
       r->y.assign(info.motor_names.size(), 0.0);
       r->frame.robot_id = info.id;
+      r->frame.incarnation = incarnation_;
       robots_.push_back(std::move(r));
     }
   }
@@ -195,6 +198,7 @@ SimServer::SimServer(dds::Participant& participant, ServerConfig config,
     if (config_.pose_interval > 0 && scene->geometry.body_count > 0)
       scene->bodies = participant.create_writer<BodyPoses>(topic::world_bodies(config_.id, world->name()), qos::frames());
     scene->bodies_frame.owner_id = world->name();
+    scene->bodies_frame.incarnation = incarnation_;
     world_scenes_.push_back(std::move(scene));
   }
   // A window deeper than our writers' history would let a lagging logger's
@@ -265,7 +269,7 @@ void SimServer::announce() {
 
 void SimServer::publish_event(const std::string& kind, const std::string& text, const std::string& about) {
   const double t = worlds_.empty() ? 0.0 : worlds_.front()->time();
-  events_.write(Event{config_.id, step_, t, kind, text, about});
+  events_.write(Event{config_.id, step_, t, kind, text, about, incarnation_});
 }
 
 // A new driver's answers are awaited afresh; a robot without a driver gets safe (zero) motors.
@@ -590,8 +594,12 @@ void SimServer::take_record_progress() {
   for (const auto& p : progress_inbox_) {
     const bool ours = std::any_of(robots_.begin(), robots_.end(),
                                   [&](const auto& r) { return r->description.robot_id == p.robot_id; });
-    if (ours && logger_flow_.progress(p.logger_id, p.robot_id, p.step, Clock::now()))
-      spdlog::info("logger {} records again; waiting for it again", p.logger_id);
+    // Progress in another start of this server (before a restart) says nothing of this one.
+    if (!ours || (p.incarnation != 0 && p.incarnation != incarnation_)) continue;
+    const bool again = p.joining ? logger_flow_.join(p.logger_id, p.robot_id, Clock::now(), p.logger_incarnation)
+                                 : logger_flow_.progress(p.logger_id, p.robot_id, p.step, Clock::now(),
+                                                         p.logger_incarnation);
+    if (again) spdlog::info("logger {} records again; waiting for it again", p.logger_id);
   }
 }
 
