@@ -20,7 +20,8 @@ import lpztest
 from lpztest import AGENT, BUILD_DIR, DOMAIN, LOGGER, LPZ_LOG, SIM, SOURCE_DIR, Proc
 
 VIEWER = os.path.join(BUILD_DIR, "viewer", "viewer")
-PORT = 18080  # every test runs in a network namespace of its own (tools/isolated), the port is free
+# Two ports per test, from its DDS domain (unique per test in the pool): the suite runs tests in parallel.
+PORT = 18000 + 2 * DOMAIN
 
 
 def twowheeled_config(folder, steps, realtime_factor):
