@@ -114,8 +114,9 @@ def loop(build, path, agent_ids, with_viewer):
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     sim = subprocess.Popen([os.path.join(build, "sim_server", "sim_server"), "--config", path],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    # CPU seconds of sim, agent (and viewer) while the loop steps: from "running in lockstep" to "done".
-    procs = [sim.pid, agent.pid] + ([viewer.pid] if viewer else [])
+    # CPU seconds of sim, agent (and viewer, and this process: the page's client reads in a thread of it) while the
+    # loop steps: from "running in lockstep" to "done".
+    procs = [sim.pid, agent.pid] + ([viewer.pid, os.getpid()] if viewer else [])
     at_start = at_end = None
     output = []
     for line in sim.stdout:
@@ -136,7 +137,7 @@ def loop(build, path, agent_ids, with_viewer):
         page.close()
         viewer.terminate()
         viewer.wait(timeout=30)
-        extra = (page.rate(), page.robots_seen, used[2], float(m.group(2)), used[0] + used[1])
+        extra = (page.rate(), page.robots_seen, used[2], float(m.group(2)), used[0] + used[1], used[3])
     return rtf, extra
 
 
@@ -180,10 +181,11 @@ def main():
     print("\nWhat the viewer costs the host, run by run (load-independent: if the host is saturated, the loop loses "
           "about this share):\n")
     print("| frames/s at the page | robots per frame | viewer CPU s while stepping | sim + agent CPU s | "
-          "viewer / loop CPU |")
-    print("|---:|---:|---:|---:|---:|")
-    for rate, robots, cpu, wall, loop_cpu in extras:
-        print(f"| {rate:.1f} | {robots} | {cpu:.2f} | {loop_cpu:.1f} | {100 * cpu / loop_cpu:.1f} % |")
+          "viewer / loop CPU | page client CPU s (this script) | client / loop CPU |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    for rate, robots, cpu, wall, loop_cpu, client_cpu in extras:
+        print(f"| {rate:.1f} | {robots} | {cpu:.2f} | {loop_cpu:.1f} | {100 * cpu / loop_cpu:.1f} % | "
+              f"{client_cpu:.2f} | {100 * client_cpu / loop_cpu:.1f} % |")
     print(f"\nload average at the end: {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores)")
 
 
