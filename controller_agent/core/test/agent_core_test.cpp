@@ -14,7 +14,9 @@
 #include "test_util.hpp"
 
 using namespace lpz::ctrl;
+using lpz::ctrl::test::agent_entry;
 using lpz::ctrl::test::bit_equal;
+using lpz::ctrl::test::config_error;
 using lpz::ctrl::test::x0_2d;
 
 namespace {
@@ -44,9 +46,6 @@ class PoisonController final : public Controller {
   std::int64_t t_ = 0;
 };
 
-lpz::config::Node agent_entry(const std::string& text) {
-  return lpz::config::Node::parse("agents:\n" + text, "test.yaml")["agents"].items().at(0);
-}
 
 const char* kSoxEntry = R"(  - id: sox0
     robot: sc0
@@ -339,14 +338,6 @@ TEST(MakeAgentCore, ReadsTheExperimentEntry) {
 }
 
 namespace {
-std::string config_error(const std::string& entry) {
-  try {
-    make_agent_core(agent_entry(entry), 1);
-  } catch (const lpz::config::ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
 }  // namespace
 
 TEST(MakeAgentCore, UnknownParameterNamesFileLineKeyAndTheKnownNames) {

@@ -17,22 +17,13 @@
 #include "test_util.hpp"
 
 using namespace lpz::ctrl;
+using lpz::ctrl::test::agent_entry;
 using lpz::ctrl::test::bit_equal;
+using lpz::ctrl::test::config_error;
 
 namespace {
 
-lpz::config::Node agent_entry(const std::string& text) {
-  return lpz::config::Node::parse("agents:\n" + text, "test.yaml")["agents"].items().at(0);
-}
 
-std::string config_error(const std::string& entry) {
-  try {
-    make_agent_core(agent_entry(entry), 1);
-  } catch (const lpz::config::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 // A folder of its own for the stored states a test writes.
 class TempDir {

@@ -4,14 +4,32 @@
 
 #include <cstring>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "lpz/config.hpp"
+#include "lpz/ctrl/agent_core.hpp"
 #include "lpz/ctrl/controller.hpp"
 #include "lpz/ctrl/worlds.hpp"
 
 namespace lpz::ctrl::test {
+
+// One entry of an experiment's agents list, from YAML text ("  - id: a\n    controller: ...").
+inline lpz::config::Node agent_entry(const std::string& text) {
+  return lpz::config::Node::parse("agents:\n" + text, "test.yaml")["agents"].items().at(0);
+}
+
+// The configuration error an agent entry gets, "" if it builds.
+inline std::string config_error(const std::string& entry) {
+  try {
+    make_agent_core(agent_entry(entry), 1);
+  } catch (const lpz::config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() &&
