@@ -154,15 +154,21 @@ def log_seconds(line):
     return int(h) * 3600 + int(m) * 60 + float(s)
 
 
-def frames(db, kind, name):
-    """(steps, sim_times, value rows) of one source, ordered by step."""
+def table(db, kind, name):
+    """(column names, rows ordered by step) of one source's table."""
     con = sqlite3.connect(db)
     try:
-        (table,) = con.execute("select table_name from sources where kind=? and name=?", (kind, name)).fetchone()
-        cols = [r[1] for r in con.execute(f'pragma table_info("{table}")')]
-        rows = con.execute(f'select * from "{table}" order by step').fetchall()
+        (table_name,) = con.execute("select table_name from sources where kind=? and name=?", (kind, name)).fetchone()
+        cols = [r[1] for r in con.execute(f'pragma table_info("{table_name}")')]
+        rows = con.execute(f'select * from "{table_name}" order by step').fetchall()
     finally:
         con.close()
+    return cols, rows
+
+
+def frames(db, kind, name):
+    """(steps, sim_times, value rows) of one source, ordered by step."""
+    cols, rows = table(db, kind, name)
     steps = [r[cols.index("step")] for r in rows]
     times = [r[cols.index("sim_time")] for r in rows]
     value_cols = [i for i, c in enumerate(cols) if c not in ("step", "sim_time")]

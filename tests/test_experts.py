@@ -9,25 +9,17 @@ stored (nothing learns) and the robot drives as that primitive does."""
 
 import math
 import os
-import sqlite3
 import subprocess
 import unittest
 
-from lpztest import BUILD_DIR, DOMAIN, SOURCE_DIR, ProcessTest, frames
+from lpztest import BUILD_DIR, DOMAIN, ProcessTest, SOURCE_DIR, frames, table
 
 RUNNER = os.path.join(BUILD_DIR, "controller_agent", "lpz_guided_runner")
 CONFIG = os.path.join(SOURCE_DIR, "configs", "guided", "twowheeled_experts.yaml")
 
 
 def internals(db, name):
-    con = sqlite3.connect(db)
-    try:
-        (table,) = con.execute("select table_name from sources where kind='internals' and name=?", (name,)).fetchone()
-        cols = [r[1] for r in con.execute(f'pragma table_info("{table}")')]
-        rows = con.execute(f'select * from "{table}" order by step').fetchall()
-    finally:
-        con.close()
-    return cols, rows
+    return table(db, "internals", name)
 
 
 def state_vector(path, name):

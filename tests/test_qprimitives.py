@@ -6,11 +6,10 @@ got at that step, the recorded reward of every step is the sensor reward of that
 are the chosen primitive's. The offline runner (lpz_guided_runner) runs the shipped obstacle configs."""
 
 import os
-import sqlite3
 import subprocess
 import unittest
 
-from lpztest import BUILD_DIR, DOMAIN, SOURCE_DIR, ProcessTest, frames
+from lpztest import BUILD_DIR, DOMAIN, ProcessTest, SOURCE_DIR, frames, table
 
 INTERVAL = 8
 NEAR, PENALTY, TURN = 0.5, 2.0, 0.25
@@ -20,14 +19,7 @@ THRESHOLDS = [0.2, 0.6]
 
 
 def internals(db, name):
-    con = sqlite3.connect(db)
-    try:
-        (table,) = con.execute("select table_name from sources where kind='internals' and name=?", (name,)).fetchone()
-        cols = [r[1] for r in con.execute(f'pragma table_info("{table}")')]
-        rows = con.execute(f'select * from "{table}" order by step').fetchall()
-    finally:
-        con.close()
-    return cols, rows
+    return table(db, "internals", name)
 
 
 def state_of(ir_left, ir_right):
