@@ -25,6 +25,19 @@ FIRMWARE = os.path.join(BUILD_DIR, "robot_bridge", "firmware", "firmware.elf")
 ROBOT = "stamper0"
 
 
+def read_pulses(status_path):
+    """The servo pulses in the emulator's status file, or None before the firmware runs its PWM on every
+    channel (the emulator reports 0 us then, which is no pulse, not a driven one)."""
+    try:
+        with open(status_path) as f:
+            status = dict(item.split("=", 1) for item in f.read().split() if "=" in item)
+    except FileNotFoundError:
+        return None
+    if not status.get("pulse_us") or any(on != "1" for on in status.get("pwm_on", "").split(",")):
+        return None
+    return [float(v) for v in status["pulse_us"].split(",")]
+
+
 def neutral(pulses):
     """Servo pulses of motor value 0 (1500 us; Timer1 resolves it as 1500.1 us). The next byte is 1503.9 us."""
     return pulses is not None and all(abs(p - 1500.0) < 2.0 for p in pulses)
@@ -99,8 +112,7 @@ class Bridge(ProcessTest):
         return dict(item.split("=", 1) for item in line.split() if "=" in item)
 
     def pulses(self):
-        value = self.emu_status().get("pulse_us")
-        return [float(v) for v in value.split(",")] if value else None
+        return read_pulses(self.status_path)
 
     def start_bridge(self, path, dds="cyclone", name="bridge", *extra):
         return self.start(name, [BRIDGE, "--config", path, "--dds", dds, *extra])

@@ -14,7 +14,7 @@ import time
 import unittest
 
 from lpztest import AGENT, DOMAIN, LOGGER, LPZ_LOG, SIM, ProcessTest, frames
-from test_bridge import BRIDGE, EMU, FIRMWARE, neutral, stamper_config, wait_for
+from test_bridge import BRIDGE, EMU, FIRMWARE, neutral, read_pulses, stamper_config, wait_for
 
 SIGNALS = {"sigint": signal.SIGINT, "sigterm": signal.SIGTERM}
 
@@ -177,12 +177,7 @@ class StopBridge(StopTest):
         wait_for(lambda: self.pulses() and not neutral(self.pulses()), 30, "the agent to move the servos")
 
     def pulses(self):
-        try:
-            with open(self.status_path) as f:
-                status = dict(item.split("=", 1) for item in f.read().split() if "=" in item)
-        except FileNotFoundError:
-            return None
-        return [float(v) for v in status["pulse_us"].split(",")] if status.get("pulse_us") else None
+        return read_pulses(self.status_path)
 
     def stop_bridge(self, sig):
         """The bridge stops the board's motors (neutral servos) and exits; the agent and the logger follow."""
