@@ -9,6 +9,7 @@ it listens only and sends nothing. ctest runs each test in its own domain."""
 
 import os
 import re
+import signal
 import socket
 import sqlite3
 import struct
@@ -104,24 +105,36 @@ class Refusal(SecureTest):
 
     STEPS = 600  # 6 s at real time: ample for an agent that is allowed to attach within 1-2 s
 
-    def run_with_agent(self, sim_dds, agent_dds, agent_security, agent_extra=()):
-        cfg = self.secure(self.config(steps=self.STEPS))
+    def run_with_agent(self, sim_dds, agent_dds, agent_security, agent_extra=(), until=None):
+        """Runs the scenario for STEPS steps; or, given `until` (a test of the agent's output), with no step
+        limit until it holds (60 s at most), then stops the sim with SIGINT: secured discovery across vendors
+        can take longer than STEPS on a loaded host, and a good agent must get its chance."""
+        cfg = self.secure(self.config(steps=0 if until else self.STEPS))
         cfg["sim"]["await_agents"] = False
         cfg["sim"]["realtime_factor"] = 1
         sim_path = self.write_config(cfg, "sim.yaml")
-        agent_cfg = self.config(steps=self.STEPS)
+        agent_cfg = self.config(steps=0 if until else self.STEPS)
         if agent_security is not None:
             agent_cfg["dds"]["security"] = agent_security
         agent_path = self.write_config(agent_cfg, "agent.yaml")
         logger = self.start("logger", [LOGGER, "--config", sim_path, "--dds", sim_dds])
         agent = self.start("agent", [AGENT, "--config", agent_path, "--agent", "sox0", "--dds", agent_dds,
-                                     "--attach-timeout", "12", *agent_extra])
+                                     "--attach-timeout", "60" if until else "12", *agent_extra])
         time.sleep(1)  # the agent is looking before the robot appears
         sim = self.start("sim", [SIM, "--config", sim_path, "--dds", sim_dds])
+        if until:
+            deadline = time.monotonic() + 60
+            while not until(agent.output()):
+                self.assertLess(time.monotonic(), deadline, f"agent:\n{agent.output()}\nsim:\n{sim.output()[-3000:]}")
+                self.assertIsNone(agent.proc.poll(), f"the agent ended:\n{agent.output()}")
+                time.sleep(0.1)
+            time.sleep(1)  # a second of driving
+            os.kill(sim.proc.pid, signal.SIGINT)
         self.assertEqual(sim.wait(60), 0, sim.output()[-3000:])
         self.assertEqual(logger.wait(30), 0, logger.output()[-3000:])
         agent_code = agent.wait(30)
-        self.assertIn(f"done: {self.STEPS} steps", sim.output())
+        if not until:
+            self.assertIn(f"done: {self.STEPS} steps", sim.output())
         return sim, agent, agent_code, cfg["logger"]["database"]
 
     def assert_undriven(self, sim, agent, agent_code, db):
@@ -133,8 +146,9 @@ class Refusal(SecureTest):
 
     def test_control_permitted_agent_drives(self):
         # The same scenario with a good agent: it does drive (so the refusals below can fail).
-        sim, agent, code, db = self.run_with_agent("cyclone", "fastdds", {"enabled": True, "pki_dir": self.pki})
-        self.assertIn("driving sc0", agent.output())
+        sim, agent, code, db = self.run_with_agent("cyclone", "fastdds", {"enabled": True, "pki_dir": self.pki},
+                                                   until=lambda out: "driving sc0" in out)
+        self.assertEqual(code, 0, agent.output())
         self.assertGreater(motor_rows(db), 0)
 
     def test_unsecured_agent(self):
@@ -216,8 +230,9 @@ class Viewer(SecureTest):
         viewer, c = self.start_viewer("viewer", "--config", path, "--identity", "tool0")
         robot = c.wait_for(lambda m: m["type"] == "robot" and m["geometry"], timeout=60, what="nimm2's geometry")
         self.assertEqual(robot["description"]["robot_id"], "nimm2")
-        frame = c.wait_for(lambda m: m["type"] == "frame" and len(m["bodies"].get("nimm2", [])) == 21, timeout=60,
-                           what="a frame with nimm2's three bodies")
+        # Past step 0: the sim publishes step 0's poses before sox0 attaches, then steps with it.
+        frame = c.wait_for(lambda m: m["type"] == "frame" and len(m["bodies"].get("nimm2", [])) == 21
+                           and m["step"] > 0, timeout=60, what="a frame past step 0 with nimm2's three bodies")
         self.assertGreater(frame["step"], 0)
         c.wait_for(lambda m: m["type"] == "status" and any(d["robot"] == "nimm2" and d["agent"] == "sox0"
                                                            for d in m["drive"]), timeout=30, what="sox0 drives nimm2")
