@@ -475,6 +475,7 @@ void Agent::run(const std::atomic<bool>& stop) {
   status_.set_state(NodeState::stopped);
   motors_.wait_for_acks(2s);
   internals_.wait_for_acks(2s);
+  status_.wait_for_acks(1s);
 }
 
 }  // namespace lpz::agent

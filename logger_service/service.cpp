@@ -377,7 +377,15 @@ std::size_t LoggerService::record() {
   }
   for (const auto& e : events_.take()) {
     store_.add_event(run_, e.source_id, e.step, e.sim_time, e.kind, e.text, e.incarnation);
-    if (e.kind == log::kRunEndEvent) server_end_[{e.source_id, e.incarnation}] = e.step;
+    if (e.kind == log::kRunEndEvent) {
+      server_end_[{e.source_id, e.incarnation}] = e.step;
+      // A server's run_end says it stopped as its final status does: either may come first, and across a
+      // lossy link one of them may come alone.
+      if (sims_.count(e.source_id) && !stopped_sims_.count(e.source_id)) {
+        stopped_sims_[e.source_id] = e.step;
+        spdlog::info("simulation {} ended its run after {} steps", e.source_id, e.step);
+      }
+    }
   }
   for (const auto& c : changes_.take())
     store_.add_parameter_change(run_, c.owner_id, c.step, c.sim_time, c.name, c.old_value, c.new_value,
@@ -540,6 +548,7 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
   record();
   store_.flush();
   status_.set_state(NodeState::stopped);
+  status_.wait_for_acks(1s);  // a server waiting for us learns we are gone
   return summarize();
 }
 

@@ -208,6 +208,7 @@ void RobotBridge::run(const std::atomic<bool>& stop) {
   // Let readers (the logger above all) receive everything before we leave.
   sensors_.wait_for_acks(3s);
   events_.wait_for_acks(1s);
+  status_.wait_for_acks(1s);
 }
 
 // ---- DDS side ------------------------------------------------------------------------------------------

@@ -725,6 +725,7 @@ void SimServer::run(const std::atomic<bool>& stop) {
   // Let readers (the logger above all) receive everything before we leave.
   for (auto& r : robots_) r->sensors.wait_for_acks(3s);
   events_.wait_for_acks(1s);
+  status_.wait_for_acks(1s);
 }
 
 }  // namespace lpz::server
