@@ -22,9 +22,12 @@ import unittest
 import yaml
 
 import test_viewer
-from lpztest import AGENT, DOMAIN, LOGGER, SIM, SOURCE_DIR, ProcessTest, frames
+from lpztest import AGENT, BUILD_DIR, DOMAIN, LOGGER, SIM, SOURCE_DIR, ProcessTest, frames
 
 PKI = os.path.join(SOURCE_DIR, "scripts", "lpz_pki.sh")
+
+
+LPZ = os.path.join(BUILD_DIR, "common", "lpz")
 
 
 def pki(*args):
@@ -260,6 +263,19 @@ class Viewer(SecureTest):
         viewer = self.start("viewer2", [test_viewer.VIEWER, "--port", "0", "--config", path, "--identity", "nobody"])
         self.assertEqual(viewer.wait(30), 2, viewer.output())
         self.assertIn("no identity 'nobody'", viewer.output())
+
+    def test_the_lpz_tool_needs_an_identity_too(self):
+        path = self.secured_run()
+        plain = subprocess.run([LPZ, "--config", path, "list", "--wait", "1"], capture_output=True, text=True,
+                               timeout=30)
+        self.assertEqual(plain.returncode, 2, plain.stdout + plain.stderr)
+        self.assertIn("the lpz tool has no identity", plain.stderr)
+        self.assertIn(f"scripts/lpz_pki.sh identity {self.pki} NAME --role tool", plain.stderr)
+        # With a tool identity it sees the secured robot.
+        seen = subprocess.run([LPZ, "--config", path, "--identity", "tool0", "list", "--wait", "5"],
+                              capture_output=True, text=True, timeout=60)
+        self.assertEqual(seen.returncode, 0, seen.stdout + seen.stderr)
+        self.assertIn("nimm2", seen.stdout)
 
 
 class Capture:

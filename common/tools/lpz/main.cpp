@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
 
   return lpz::run_main("lpz", [&] {
     const lpz::Experiment experiment = lpz::load_experiment(options);
+    experiment.network.security.require_identity("the lpz tool");  // its node id (cli_<pid>) names no identity
     lpz::setup_logging("lpz", options.log_level);
     lpz::cli::install_interrupt_handler();
     Session session(experiment, to_ms(timeout_s));
