@@ -22,6 +22,7 @@ import re
 import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -34,6 +35,9 @@ except ImportError:
     raise SystemExit("bench_viewer: needs python3-websocket (apt install python3-websocket); run with /usr/bin/python3")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "tests"))
+from test_viewer import decode_frame  # noqa: E402 (the binary frames read as the tests' client reads them)
+
 DT = 0.01
 
 
@@ -62,13 +66,15 @@ def cpu_seconds(pid):
 
 
 class Page:
-    """A page's place: reads every message, counts frames and the robots in them."""
+    """A page's place: reads and decodes every message (binary frames into every body's pose), counts frames and
+    the robots in them."""
 
     def __init__(self, port):
         self.ws = websocket.create_connection(f"ws://127.0.0.1:{port}/ws", timeout=5)
         self.frames = 0
         self.robots_seen = 0
         self.first = self.last = None
+        self.owners = []
         self.stop = False
         self.thread = threading.Thread(target=self.read, daemon=True)
         self.thread.start()
@@ -76,11 +82,17 @@ class Page:
     def read(self):
         while not self.stop:
             try:
-                m = json.loads(self.ws.recv())
+                data = self.ws.recv()
             except websocket.WebSocketTimeoutException:
                 continue
             except Exception:
                 return
+            if isinstance(data, bytes):
+                m = decode_frame(data, self.owners)
+            else:
+                m = json.loads(data)
+                if m["type"] == "owners":
+                    self.owners = m["owners"]
             if m["type"] == "frame" and m["bodies"]:
                 now = time.time()
                 self.first = self.first or now

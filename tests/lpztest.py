@@ -166,6 +166,12 @@ def table(db, kind, name):
     return cols, rows
 
 
+def float32(values):
+    """Values as the viewer's frames carry them (float32: body poses, sensor values for the IR rays)."""
+    import array
+    return array.array("f", values).tolist()
+
+
 def frames(db, kind, name):
     """(steps, sim_times, value rows) of one source, ordered by step."""
     cols, rows = table(db, kind, name)

@@ -4,11 +4,13 @@ sim_server, controller_agent, logger_service over loopback DDS, the viewer as
 a process of its own, and plain WebSocket clients (python3-websocket) in the
 page's place."""
 
+import array
 import json
 import os
 import re
 import socket
 import sqlite3
+import struct
 import subprocess
 import sys
 import time
@@ -16,7 +18,8 @@ import unittest
 
 import yaml
 
-from lpztest import AGENT, BUILD_DIR, DOMAIN, LOGGER, LPZ_LOG, SIM, SOURCE_DIR, ProcessTest, class_folder, frames
+from lpztest import (AGENT, BUILD_DIR, DOMAIN, LOGGER, LPZ_LOG, SIM, SOURCE_DIR, ProcessTest, class_folder, float32,
+                     frames)
 
 try:
     import websocket  # python3-websocket (Debian); tests run with /usr/bin/python3
@@ -42,18 +45,57 @@ def at_or_before(steps, rows, k):
     return rows[max(i for i, s in enumerate(steps) if s <= k)]
 
 
+FRAME_HEADER = struct.Struct("<4sIQdI")  # "LPZF", owners in the table, step, sim_time, entries (docs/viewer.md)
+FRAME_ENTRY = struct.Struct("<III")  # owner index, pose values, sensor values; then that many float32s
+
+
+def decode_frame(data, owners):
+    """A binary frame message as a dict of the page's shape: {"type": "frame", "step", "sim_time",
+    "bodies": {owner: [7 per body]}, "sensors": {robot: [...]}}; `owners` is the newest "owners" table."""
+    magic, owner_count, step, sim_time, entries = FRAME_HEADER.unpack_from(data, 0)
+    if magic != b"LPZF":
+        raise AssertionError(f"a binary message that is not a frame: {bytes(data[:16])!r}")
+    if owner_count > len(owners):
+        raise AssertionError(f"a frame of an owner table of {owner_count} before the table (have {len(owners)})")
+    bodies, sensors = {}, {}
+    at = FRAME_HEADER.size
+    for _ in range(entries):
+        owner, n_poses, n_sensors = FRAME_ENTRY.unpack_from(data, at)
+        at += FRAME_ENTRY.size
+        values = array.array("f")
+        values.frombytes(data[at:at + 4 * (n_poses + n_sensors)])
+        if sys.byteorder == "big":
+            values.byteswap()
+        at += 4 * (n_poses + n_sensors)
+        if n_poses:
+            bodies[owners[owner]] = values[:n_poses].tolist()
+        if n_sensors:
+            sensors[owners[owner]] = values[n_poses:].tolist()
+    if at != len(data):
+        raise AssertionError(f"a frame of {len(data)} bytes whose entries end at {at}")
+    return {"type": "frame", "step": step, "sim_time": sim_time, "bodies": bodies, "sensors": sensors}
+
+
 class Client:
-    """A page's place: a WebSocket to the viewer, JSON messages in and out."""
+    """A page's place: a WebSocket to the viewer, JSON messages in and out; binary frames
+    decoded as the page decodes them."""
 
     def __init__(self, port, timeout=10):
         self.ws = websocket.create_connection(f"ws://127.0.0.1:{port}/ws", timeout=timeout)
         self.seen = []
+        self.owners = []  # the frames' owner table (the newest "owners" message)
 
     def send(self, **message):
         self.ws.send(json.dumps(message))
 
     def recv(self):
-        message = json.loads(self.ws.recv())
+        data = self.ws.recv()
+        if isinstance(data, bytes):
+            message = decode_frame(data, self.owners)
+        else:
+            message = json.loads(data)
+            if message["type"] == "owners":
+                self.owners = message["owners"]
         self.seen.append(message)
         return message
 
@@ -180,7 +222,8 @@ class Replay(ViewerTest):
         for k in (250, 17, 123):
             c.send(type="seek", step=k, seq=10 + k)
             frame = c.wait_for(lambda m: m["type"] == "frame" and m["step"] == k, what=f"frame of step {k}")
-            self.assertEqual(frame["bodies"]["nimm2"], at_or_before(self.body_steps, self.bodies, k), f"bodies of step {k}")
+            self.assertEqual(frame["bodies"]["nimm2"], float32(at_or_before(self.body_steps, self.bodies, k)),
+                             f"bodies of step {k}")
             self.assertEqual(len(frame["bodies"]["nimm2"]), 7 * self.robot_geometry["body_count"])
             self.assertIn("arena", frame["bodies"], "the world's movable obstacle")
             self.assertEqual(len(frame["sensors"]["nimm2"]), 2 + 2)

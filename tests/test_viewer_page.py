@@ -144,10 +144,10 @@ class LivePage(unittest.TestCase):
         step2, p2 = self.drawn_main_body()
         self.assertGreater(step2, step1)
         for step, drawn in ((step1, p1), (step2, p2)):
-            pose = recorded(self.db, "pose", self.robot, step)
+            pose = lpztest.float32(recorded(self.db, "pose", self.robot, step))  # float32 on the wire
             for axis in range(3):
                 self.assertAlmostEqual(drawn[axis], pose[axis], places=6, msg=f"step {step} axis {axis}")
-        rec1, rec2 = recorded(self.db, "pose", self.robot, step1), recorded(self.db, "pose", self.robot, step2)
+        rec1, rec2 = (lpztest.float32(recorded(self.db, "pose", self.robot, s)) for s in (step1, step2))
         recorded_move = [rec2[i] - rec1[i] for i in range(3)]
         drawn_move = [p2[i] - p1[i] for i in range(3)]
         self.assertGreater(sum(abs(d) for d in drawn_move), 1e-3, f"the robot did not move between steps {step1} and {step2}")
@@ -372,7 +372,7 @@ class ReplayPage(Recorded):
             shown = self.page.eval(f"lpz.seek({k})")
             self.assertEqual(shown["step"], k)
             positions[k] = self.drawn()
-            pose = recorded(self.db, "pose", self.robot, k)
+            pose = lpztest.float32(recorded(self.db, "pose", self.robot, k))  # float32 on the wire
             for axis in range(3):
                 self.assertAlmostEqual(positions[k][axis], pose[axis], places=6, msg=f"step {k}")
             self.assertEqual(int(self.page.eval("document.getElementById('seek').value")), k)
@@ -398,7 +398,7 @@ class ReplayPage(Recorded):
                 self.assertEqual(sorted(s["name"] for s in worlds[f"{g['sim_id']}/{name}"]["shapes"]),
                                  sorted(s["name"] for s in g["shapes"]))
         # every body where the recording has it at step 400 (7 values per body: position, then orientation)
-        poses = recorded(self.db, "bodies", self.robot, 400)
+        poses = lpztest.float32(recorded(self.db, "bodies", self.robot, 400))  # float32 on the wire
         for b, body in enumerate(drawn["bodies"]):
             for axis in range(3):
                 self.assertAlmostEqual(body["position"][axis], poses[7 * b + axis], places=6, msg=f"body {b}")
@@ -534,7 +534,7 @@ class Reconnect(Recorded):
         page.wait_for("lpz.state().connection === 'connected'", timeout=15, what="the page to reconnect")
         shown = page.eval("lpz.seek(300)")
         self.assertEqual(shown["step"], 300)
-        pose = recorded(self.db, "pose", self.robot, 300)
+        pose = lpztest.float32(recorded(self.db, "pose", self.robot, 300))  # float32 on the wire
         drawn = page.eval(f"lpz.state().robots['{self.robot}'].bodies[0].position")
         for axis in range(3):
             self.assertAlmostEqual(drawn[axis], pose[axis], places=6)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "frame_codec.hpp"
 #include "lpz/channels.hpp"
 #include "lpz/scene_json.hpp"
 #include "lpz/text.hpp"
@@ -104,8 +105,16 @@ void SceneModel::store_sample(const std::string& source, uint64_t step, double s
   s.values = values;
 }
 
+void SceneModel::note_owner(const std::string& owner) {
+  if (owner_index_.count(owner)) return;
+  owner_index_[owner] = static_cast<uint32_t>(owners_.size());
+  owners_.push_back(owner);
+  announce("owners", {{"type", "owners"}, {"owners", owners_}});
+}
+
 void SceneModel::set_body_poses(const BodyPoses& poses) {
   std::lock_guard lock(mutex_);
+  note_owner(poses.owner_id);
   body_poses_[poses.owner_id] = poses.poses;
   if (robots_.count(poses.owner_id)) advance_clock(poses.step, poses.sim_time);
   frame_changed();
@@ -113,6 +122,7 @@ void SceneModel::set_body_poses(const BodyPoses& poses) {
 
 void SceneModel::set_robot_pose(const RobotPose& pose) {
   std::lock_guard lock(mutex_);
+  note_owner(pose.robot_id);
   main_poses_[pose.robot_id] = main_body(pose);
   store_sample("pose:" + pose.robot_id, pose.step, pose.sim_time, pose.values());
   advance_clock(pose.step, pose.sim_time);
@@ -121,6 +131,7 @@ void SceneModel::set_robot_pose(const RobotPose& pose) {
 
 void SceneModel::set_sensors(const SensorFrame& f) {
   std::lock_guard lock(mutex_);
+  note_owner(f.robot_id);
   store_sample("sensors:" + f.robot_id, f.step, f.sim_time, f.values);
   advance_clock(f.step, f.sim_time);
   frame_changed();
@@ -142,12 +153,18 @@ void SceneModel::set_sample(const std::string& source, uint64_t step, double sim
   store_sample(source, step, sim_time, values);
   const auto colon = source.find(':');
   const std::string kind = source.substr(0, colon), owner = source.substr(colon + 1);
-  if (kind == "pose" && values.size() >= kPoseValuesPerBody)
+  if (kind == "pose" && values.size() >= kPoseValuesPerBody) {
+    note_owner(owner);
     main_poses_[owner].assign(values.begin(), values.begin() + kPoseValuesPerBody);
-  else if (kind == "bodies")
+  } else if (kind == "bodies") {
+    note_owner(owner);
     body_poses_[owner] = values;
-  else if (kind == "world_bodies")  // recorded as "<sim>.<world>"; on the wire a world's name
+  } else if (kind == "world_bodies") {  // recorded as "<sim>.<world>"; on the wire a world's name
+    note_owner(owner.substr(owner.find('.') + 1));
     body_poses_[owner.substr(owner.find('.') + 1)] = values;
+  } else if (kind == "sensors") {
+    note_owner(owner);
+  }
   if (kind == "pose" || kind == "bodies" || kind == "world_bodies" || kind == "sensors") frame_changed();
 }
 
@@ -237,29 +254,38 @@ std::vector<std::string> SceneModel::announcements_since(uint64_t& cursor) const
   return out;
 }
 
-json SceneModel::frame_json() const {
-  json bodies = json::object();
-  for (const auto& [owner, poses] : body_poses_) bodies[owner] = poses;
-  for (const auto& [robot, pose] : main_poses_)
-    if (!body_poses_.count(robot)) bodies[robot] = pose;
-  json sensors = json::object();
-  for (const auto& [robot, d] : robots_) {
-    auto s = samples_.find("sensors:" + robot);
-    if (s != samples_.end()) sensors[robot] = s->second.values;
+// Per owner its body poses (or, while none came, its main body's) and, for a robot, its sensors (the IR rays' colours).
+std::string SceneModel::encode_frame() const {
+  static const std::vector<double> none;
+  FrameEncoder frame(step_, sim_time_, static_cast<uint32_t>(owners_.size()));
+  for (uint32_t i = 0; i < owners_.size(); ++i) {
+    const std::string& owner = owners_[i];
+    const std::vector<double>* poses = &none;
+    if (auto b = body_poses_.find(owner); b != body_poses_.end()) poses = &b->second;
+    else if (auto m = main_poses_.find(owner); m != main_poses_.end()) poses = &m->second;
+    const std::vector<double>* sensors = &none;
+    if (robots_.count(owner))
+      if (auto s = samples_.find("sensors:" + owner); s != samples_.end()) sensors = &s->second.values;
+    if (!poses->empty() || !sensors->empty()) frame.add(i, *poses, *sensors);
   }
-  return {{"type", "frame"}, {"step", step_}, {"sim_time", sim_time_}, {"bodies", bodies}, {"sensors", sensors}};
+  return frame.take();
 }
 
-std::optional<std::string> SceneModel::frame_since(uint64_t& cursor) const {
+std::shared_ptr<const std::string> SceneModel::frame_since(uint64_t& cursor) const {
   std::lock_guard lock(mutex_);
-  if (frame_version_ <= cursor) return std::nullopt;
+  if (frame_version_ <= cursor) return nullptr;
   cursor = frame_version_;
   // Many clients, one frame: made once per version.
   if (cached_frame_version_ != frame_version_) {
-    cached_frame_ = frame_json().dump();
+    cached_frame_ = std::make_shared<const std::string>(encode_frame());
     cached_frame_version_ = frame_version_;
   }
   return cached_frame_;
+}
+
+std::vector<std::string> SceneModel::frame_owners() const {
+  std::lock_guard lock(mutex_);
+  return owners_;
 }
 
 json SceneModel::status_json() const {

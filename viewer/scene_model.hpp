@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -79,8 +80,9 @@ class SceneModel {
   // ---- read by the server ----
   // robot, world, source and params messages newer than `cursor`; advances it.
   std::vector<std::string> announcements_since(uint64_t& cursor) const;
-  // The newest frame if it is newer than `cursor`.
-  std::optional<std::string> frame_since(uint64_t& cursor) const;
+  // The newest frame (a binary message, frame_codec.hpp) if it is newer than
+  // `cursor`, else null. Encoded once per version and shared by every client.
+  std::shared_ptr<const std::string> frame_since(uint64_t& cursor) const;
   // The status message if it changed since `cursor` (or always, with `force`).
   std::optional<std::string> status_since(uint64_t& cursor, bool force) const;
   std::vector<std::string> events_since(uint64_t& cursor) const;
@@ -104,6 +106,8 @@ class SceneModel {
   // Whether the robot's geometry announced IR rays (the page colours them by the sensors).
   bool has_rays(const std::string& robot_id) const;
   uint64_t step() const;
+  // The owners a frame's entries refer to by index (robot ids, world names), as the "owners" message has them.
+  std::vector<std::string> frame_owners() const;
 
   // Robot description as the page gets it (snake_case fields of topics.hpp).
   static json to_json(const RobotDescription& description);
@@ -130,8 +134,10 @@ class SceneModel {
   void store_sample(const std::string& source, uint64_t step, double sim_time, const std::vector<double>& values);
   void advance_clock(uint64_t step, double sim_time);
   void frame_changed() { frame_version_ = bump(); }
+  // The owner's index in the frames' owner table; a new owner is announced.
+  void note_owner(const std::string& owner);
   void status_changed() { status_version_ = bump(); }
-  json frame_json() const;
+  std::string encode_frame() const;
   json status_json() const;
 
   mutable std::mutex mutex_;
@@ -150,7 +156,9 @@ class SceneModel {
   uint64_t step_ = 0;
   double sim_time_ = 0;
   mutable uint64_t cached_frame_version_ = 0;
-  mutable std::string cached_frame_;
+  mutable std::shared_ptr<const std::string> cached_frame_;
+  std::vector<std::string> owners_;  // append-only: an index stays valid for every client
+  std::map<std::string, uint32_t> owner_index_;
   std::optional<json> replay_state_;
   std::map<std::string, int> interest_;
   int clients_ = 0;

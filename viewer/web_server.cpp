@@ -29,6 +29,7 @@ namespace {
 
 using Server = websocketpp::server<websocketpp::config::asio>;
 using Handle = websocketpp::connection_hdl;
+using Message = websocketpp::config::asio::message_type;
 
 std::string content_type(const std::string& path) {
   static const std::map<std::string, std::string> types{
@@ -160,6 +161,33 @@ class WebServer::Impl {
     return !ec;
   }
 
+  // The newest frame if `client` has not had it, after the announcements it needs (the owner
+  // table the frame's indices refer to may have grown since the client was last served).
+  void send_frame(Handle h, Client& client) {
+    auto frame = model_.frame_since(client.cursor.frame);
+    if (!frame) return;
+    for (const auto& text : model_.announcements_since(client.cursor.announcements)) send(h, text);
+    websocketpp::lib::error_code ec;
+    server_.send(h, frame_message(frame), ec);
+  }
+
+  // One WebSocket message per frame, framed once and queued as it is on every client's
+  // connection: no copy per client.
+  Server::message_ptr frame_message(const std::shared_ptr<const std::string>& frame) {
+    if (frame != framed_) {
+      namespace wsframe = websocketpp::frame;
+      auto message = std::make_shared<Message>(Message::con_msg_man_ptr(),
+                                                            wsframe::opcode::binary, 0);
+      message->set_header(wsframe::prepare_header(wsframe::basic_header(wsframe::opcode::binary, frame->size(), true, false),
+                                                  wsframe::extended_header(frame->size())));
+      message->set_payload(*frame);
+      message->set_prepared(true);
+      framed_ = frame;
+      frame_message_ = std::move(message);
+    }
+    return frame_message_;
+  }
+
   void reply(Handle h, const json& message, bool ok, const std::string& text) {
     json r = {{"type", "reply"}, {"ok", ok}, {"message", text}};
     if (message.contains("seq")) r["seq"] = message["seq"];
@@ -203,7 +231,7 @@ class WebServer::Impl {
       } else if (type == "play" || type == "pause" || type == "speed" || type == "seek") {
         backend_.replay_command(message, Backend::Clock::now());
         if (type == "seek") {  // the frame and values of step k at once, then the reply
-          if (auto f = model_.frame_since(client.cursor.frame)) send(h, *f);
+          send_frame(h, client);
           for (auto& [id, sub] : client.subscriptions)
             if (auto v = model_.values_since(sub)) send(h, *v);
         }
@@ -242,7 +270,7 @@ class WebServer::Impl {
       client.last_status = now;
     }
     for (const auto& text : model_.events_since(client.cursor.events)) send(h, text);
-    if (auto f = model_.frame_since(client.cursor.frame)) send(h, *f);
+    send_frame(h, client);
     for (auto& [id, sub] : client.subscriptions)
       if (auto v = model_.values_since(sub)) send(h, *v);
   }
@@ -293,6 +321,8 @@ class WebServer::Impl {
   asio::steady_timer timer_;
   asio::steady_timer::clock_type::time_point next_round_{};
   std::map<Handle, Client, std::owner_less<Handle>> clients_;
+  std::shared_ptr<const std::string> framed_;  // the frame frame_message_ holds
+  Server::message_ptr frame_message_;
 };
 
 WebServer::WebServer(ServerOptions options, SceneModel& model, Backend& backend)

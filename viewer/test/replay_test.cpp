@@ -9,10 +9,17 @@
 #include <filesystem>
 #include <fstream>
 
+#include "frame_codec.hpp"
 #include "lpz/log/store.hpp"
 
 namespace lpz::viewer {
 namespace {
+
+// The model's newest frame, decoded as a client would (null when there is none newer).
+json frame_json(const SceneModel& model, uint64_t& cursor) {
+  auto bytes = model.frame_since(cursor);
+  return bytes ? frame_to_json(decode_frame(*bytes), model.frame_owners()) : json();
+}
 
 namespace fs = std::filesystem;
 
@@ -87,17 +94,17 @@ TEST(Replay, SeekShowsThePoseAndValuesOfThatStep) {
   model.values_since(sub);
 
   player.seek(40, Player::Clock::now());
-  auto frame = json::parse(*model.frame_since(cursor));
+  auto frame = frame_json(model, cursor);
   EXPECT_EQ(frame["step"], 40);
-  EXPECT_NEAR(frame["bodies"]["r0"][0].get<double>(), 0.40, 1e-12);
+  EXPECT_NEAR(frame["bodies"]["r0"][0].get<double>(), 0.40, 1e-6);  // float32 on the wire
   auto values = json::parse(*model.values_since(sub));
   EXPECT_EQ(values["step"], 40);
   EXPECT_EQ(values["values"], json({40.0, 80.0}));
 
   player.seek(13, Player::Clock::now());  // backwards; poses every 2nd step: step 12's pose
-  frame = json::parse(*model.frame_since(cursor));
+  frame = frame_json(model, cursor);
   EXPECT_EQ(frame["step"], 13);
-  EXPECT_NEAR(frame["bodies"]["r0"][0].get<double>(), 0.12, 1e-12);
+  EXPECT_NEAR(frame["bodies"]["r0"][0].get<double>(), 0.12, 1e-6);
   EXPECT_THROW(player.seek(100, Player::Clock::now()), std::invalid_argument);
   fs::remove(path);
 }
@@ -110,9 +117,9 @@ TEST(Replay, SeekingBackBeforeAStreamBeganForgetsItsSample) {
   Player player(rec, model);
   uint64_t cursor = 0;
   player.seek(30, Player::Clock::now());
-  EXPECT_TRUE(json::parse(*model.frame_since(cursor))["bodies"].contains("r0"));
+  EXPECT_TRUE(frame_json(model, cursor)["bodies"].contains("r0"));
   player.seek(5, Player::Clock::now());  // poses begin at step 10
-  auto frame = json::parse(*model.frame_since(cursor));
+  auto frame = frame_json(model, cursor);
   EXPECT_EQ(frame["step"], 5);
   EXPECT_FALSE(frame["bodies"].contains("r0")) << frame.dump();
   fs::remove(path);

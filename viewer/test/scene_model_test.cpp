@@ -3,8 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include "frame_codec.hpp"
+
 namespace lpz::viewer {
 namespace {
+
+// The model's newest frame, decoded as a client would (null when there is none newer).
+json frame_json(const SceneModel& model, uint64_t& cursor) {
+  auto bytes = model.frame_since(cursor);
+  return bytes ? frame_to_json(decode_frame(*bytes), model.frame_owners()) : json();
+}
 
 RobotDescription robot(const std::string& id) {
   RobotDescription d;
@@ -72,7 +80,7 @@ TEST(SceneModel, FrameHoldsBodyPosesOrTheMainBodyAndOnlyTheNewest) {
   b.poses = {1, 1, 1, 0, 0, 0, 1, 2, 2, 2, 0, 0, 0, 1};
   model.set_body_poses(b);
 
-  auto frame = json::parse(*model.frame_since(cursor));
+  auto frame = frame_json(model, cursor);
   EXPECT_EQ(frame["type"], "frame");
   EXPECT_EQ(frame["step"], 12);
   EXPECT_EQ(frame["bodies"]["r0"], json({4, 5, 6, 0, 0, 0, 1}));
@@ -94,9 +102,9 @@ TEST(SceneModel, ASimThatRestartsCountsFromZeroAgain) {
   f.values = {0.3, 0.4};
   model.set_sensors(f);
   uint64_t cursor = 0;
-  auto frame = json::parse(*model.frame_since(cursor));
+  auto frame = frame_json(model, cursor);
   EXPECT_EQ(frame["step"], 0);
-  EXPECT_EQ(frame["sensors"]["r0"], json({0.3, 0.4}));
+  EXPECT_EQ(frame["sensors"]["r0"], json({0.3f, 0.4f}));  // float32 on the wire
 }
 
 TEST(SceneModel, SubscriptionsSelectChannelsByPattern) {

@@ -40,6 +40,7 @@ class LpzApp {
     this.mode = null;
     this.control = false;
     this.frame = null;       // the newest frame applied
+    this.frameOwners = [];   // who a binary frame's entries are, by index (the viewer's "owners" message)
     this.status = null;
     this.robotMessages = {};
     this.events = [];
@@ -74,6 +75,7 @@ class LpzApp {
   connect() {
     var self = this;
     var ws = new WebSocket((location.protocol === 'https:' ? 'wss://' : 'ws://') + location.host + '/ws');
+    ws.binaryType = 'arraybuffer';  // frames come binary (frame.js), everything else as JSON
     this.ws = ws;
     this.setConnection('connecting');
     ws.onopen = function () {
@@ -82,6 +84,10 @@ class LpzApp {
     };
     ws.onmessage = function (e) {
       var msg;
+      if (e.data instanceof ArrayBuffer) {
+        try { msg = lpzDecodeFrame(e.data, self.frameOwners); } catch (err) { self.showError('the viewer sent a bad frame: ' + err.message); return; }
+        return self.handle(msg);
+      }
       try { msg = JSON.parse(e.data); } catch (err) { self.showError('the viewer sent a message that is not JSON: ' + err); return; }
       self.handle(msg);
     };
@@ -124,6 +130,7 @@ class LpzApp {
         return;
       case 'world': this.scene.setWorld(msg.geometry); this.dirty = true; return;
       case 'frame': return this.onFrame(msg);
+      case 'owners': this.frameOwners = msg.owners; return;
       case 'status':
         this.status = msg;
         if (msg.replay) this.onReplayState(msg.replay);
