@@ -8,9 +8,12 @@ alternately in the same run (medians of --repeat runs each).
 The sim publishes each robot's pose every k-th step, k chosen from a first run
 without a viewer so that poses arrive at about --pose-rate per second per robot;
 both kinds of run use the same k, so the only difference is the viewer (and its
-page: a WebSocket client that reads every frame, in this script's process).
+page: a WebSocket client that reads and decodes every frame, in this script's process).
+With --viewer-before EXE a third kind of run uses another viewer executable (e.g. a build
+of an earlier commit), so two versions are compared in the same conditions.
 
     scripts/bench_viewer.py [--robots 50] [--steps 3000] [--repeat 3] [--pose-rate 25] [--build build]
+                            [--viewer-before EXE]
 Loopback only; run it inside a network namespace of its own if other DDS runs share the host.
 """
 
@@ -87,6 +90,8 @@ class Page:
                 continue
             except Exception:
                 return
+            if not data:  # closed
+                return
             if isinstance(data, bytes):
                 m = decode_frame(data, self.owners)
             else:
@@ -109,11 +114,12 @@ class Page:
         return (self.frames - 1) / (self.last - self.first) if self.frames > 1 and self.last > self.first else 0
 
 
-def loop(build, path, agent_ids, with_viewer):
-    """Real-time factor of one run; with a viewer also its frames/s at the page and its CPU seconds."""
+def loop(build, path, agent_ids, viewer_exe):
+    """Real-time factor of one run; with a viewer (the executable viewer_exe) also its frames/s at the page and its
+    CPU seconds."""
     viewer = page = None
-    if with_viewer:
-        viewer = subprocess.Popen([os.path.join(build, "viewer", "viewer"), "--config", path, "--port", "0",
+    if viewer_exe:
+        viewer = subprocess.Popen([viewer_exe, "--config", path, "--port", "0",
                                    "--log-level", "warn"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                   text=True)
         line = viewer.stdout.readline()
@@ -161,43 +167,54 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--pose-rate", type=float, default=25, help="pose updates per second per robot to aim at")
     ap.add_argument("--domain", type=int, default=79)
+    ap.add_argument("--viewer-before", metavar="EXE",
+                    help="also measure this viewer executable (e.g. a build of an earlier commit) in the same runs")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="lpzbenchviewer_")
     atexit.register(shutil.rmtree, tmp, ignore_errors=True)
 
     # The loop's speed decides the pose interval that gives --pose-rate updates per second.
     path, ids = experiment(tmp, args.robots, max(300, args.steps // 5), args.domain, 1)
-    steps_per_s = loop(args.build, path, ids, False)[0] / DT
+    steps_per_s = loop(args.build, path, ids, None)[0] / DT
     pose_interval = max(1, round(steps_per_s / args.pose_rate))
     path, ids = experiment(tmp, args.robots, args.steps, args.domain, pose_interval)
 
-    # A B B A A B ...: the load of a shared host drifts; alternating the order cancels a steady drift.
-    without, with_viewer, extras = [], [], []
+    kinds = [("without a viewer", None),
+             ("with a viewer and a page following every robot", os.path.join(args.build, "viewer", "viewer"))]
+    if args.viewer_before:
+        kinds.append((f"with the viewer {args.viewer_before} and a page", os.path.abspath(args.viewer_before)))
+    # A B B A A B ... (A B C C B A ...): the load of a shared host drifts; alternating the order cancels a steady drift.
+    rtfs = {name: [] for name, _ in kinds}
+    extras = {name: [] for name, _ in kinds}
     for i in range(args.repeat):
-        for viewer in ((False, True) if i % 2 == 0 else (True, False)):
-            rtf, extra = loop(args.build, path, ids, viewer)
-            (with_viewer if viewer else without).append(rtf)
+        for name, exe in (kinds if i % 2 == 0 else kinds[::-1]):
+            rtf, extra = loop(args.build, path, ids, exe)
+            rtfs[name].append(rtf)
             if extra:
-                extras.append(extra)
-    a, b = statistics.median(without), statistics.median(with_viewer)
-    slowdown = 100 * (a - b) / a
+                extras[name].append(extra)
+    medians = {name: statistics.median(rtfs[name]) for name, _ in kinds}
+    floor = medians[kinds[0][0]]
     print(f"Lockstep loop, {args.robots} TwoWheeled robots in one world, one controller_agent (Sox), cyclone, "
           f"{args.steps} steps of {DT} s, pose every {pose_interval} steps (about {steps_per_s / pose_interval:.0f} "
           f"pose updates per second per robot); runs alternate (A B B A ...), medians of {args.repeat}\n")
-    print("| run | real-time factor (runs) | median |")
-    print("|---|---:|---:|")
-    print(f"| without a viewer | {' / '.join(f'{x:.2f}' for x in without)} | {a:.2f} |")
-    print(f"| with a viewer and a page following every robot | {' / '.join(f'{x:.2f}' for x in with_viewer)} | "
-          f"{b:.2f} |")
+    print("| run | real-time factor (runs) | median | slowdown against the loop without a viewer |")
+    print("|---|---:|---:|---:|")
+    for name, exe in kinds:
+        slowdown = 100 * (floor - medians[name]) / floor
+        print(f"| {name} | {' / '.join(f'{x:.2f}' for x in rtfs[name])} | {medians[name]:.2f} | "
+              f"{'(the floor)' if exe is None else f'{slowdown:.1f} %'} |")
+    slowdown = 100 * (floor - medians[kinds[1][0]]) / floor
     print(f"\nslowdown {slowdown:.1f} % (target: at most 5 %) -> {'ok' if slowdown <= 5 else 'NOT MET'}")
     print("\nWhat the viewer costs the host, run by run (load-independent: if the host is saturated, the loop loses "
           "about this share):\n")
-    print("| frames/s at the page | robots per frame | viewer CPU s while stepping | sim + agent CPU s | "
+    print("| viewer | frames/s at the page | robots per frame | viewer CPU s while stepping | sim + agent CPU s | "
           "viewer / loop CPU | page client CPU s (this script) | client / loop CPU |")
-    print("|---:|---:|---:|---:|---:|---:|---:|")
-    for rate, robots, cpu, wall, loop_cpu, client_cpu in extras:
-        print(f"| {rate:.1f} | {robots} | {cpu:.2f} | {loop_cpu:.1f} | {100 * cpu / loop_cpu:.1f} % | "
-              f"{client_cpu:.2f} | {100 * client_cpu / loop_cpu:.1f} % |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for name, exe in kinds[1:]:
+        for rate, robots, cpu, wall, loop_cpu, client_cpu in extras[name]:
+            print(f"| {'this build' if exe == kinds[1][1] else args.viewer_before} | {rate:.1f} | {robots} | "
+                  f"{cpu:.2f} | {loop_cpu:.1f} | {100 * cpu / loop_cpu:.1f} % | {client_cpu:.2f} | "
+                  f"{100 * client_cpu / loop_cpu:.1f} % |")
     print(f"\nload average at the end: {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores)")
 
 

@@ -39,7 +39,7 @@ json SceneModel::to_json(const RobotDescription& d) {
 
 void SceneModel::announce(const std::string& key, const json& message) {
   auto& a = announcements_[key];
-  a.version = bump();
+  a.version = announced_ = bump();
   a.text = message.dump();
 }
 
@@ -242,6 +242,7 @@ void SceneModel::add_event(const Event& event) {
 
 std::vector<std::string> SceneModel::announcements_since(uint64_t& cursor) const {
   std::lock_guard lock(mutex_);
+  if (announced_ <= cursor) return {};  // the usual case, each round for each client: nothing new
   std::vector<std::pair<uint64_t, const std::string*>> news;
   for (const auto& [key, a] : announcements_)
     if (a.version > cursor) news.emplace_back(a.version, &a.text);
@@ -323,6 +324,7 @@ std::optional<std::string> SceneModel::status_since(uint64_t& cursor, bool force
 std::vector<std::string> SceneModel::events_since(uint64_t& cursor) const {
   std::lock_guard lock(mutex_);
   std::vector<std::string> out;
+  if (events_.empty() || events_.back().first <= cursor) return out;
   for (const auto& [version, e] : events_) {
     if (version <= cursor) continue;
     out.push_back(

@@ -143,6 +143,7 @@ class SceneModel {
   mutable std::mutex mutex_;
   uint64_t version_ = 0;
   std::map<std::string, Announcement> announcements_;  // "robot:r0", "world:sim/w", "source:...", "params:..."
+  uint64_t announced_ = 0;                              // the newest announcement's version
   std::map<std::string, RobotDescription> robots_;
   std::map<std::string, RobotGeometry> robot_geometry_;
   std::map<std::string, Source> sources_;
