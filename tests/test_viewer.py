@@ -84,6 +84,7 @@ class Client:
         self.ws = websocket.create_connection(f"ws://127.0.0.1:{port}/ws", timeout=timeout)
         self.seen = []
         self.owners = []  # the frames' owner table (the newest "owners" message)
+        self.kinds = set()  # "frame:binary", "frame:text": how frames came
 
     def send(self, **message):
         self.ws.send(json.dumps(message))
@@ -92,10 +93,13 @@ class Client:
         data = self.ws.recv()
         if isinstance(data, bytes):
             message = decode_frame(data, self.owners)
+            self.kinds.add("frame:binary")
         else:
             message = json.loads(data)
             if message["type"] == "owners":
                 self.owners = message["owners"]
+            if message["type"] == "frame":
+                self.kinds.add("frame:text")
         self.seen.append(message)
         return message
 
@@ -216,6 +220,8 @@ class Replay(ViewerTest):
         _, port = self.start_viewer("--replay", self.db)
         c = self.connect(port)
         c.wait_for(lambda m: m["type"] == "frame")
+        self.assertEqual(c.kinds, {"frame:binary"}, "frames come as binary messages only")
+        self.assertEqual(sorted(c.owners), ["arena", "nimm2"], "the owner table: the robot, the world's movable obstacle")
         c.send(type="subscribe", id="m", source="motors:nimm2", pattern="*", seq=1)
         self.assertTrue(c.reply(1)["ok"])
         motor_steps, _, motors = frames(self.db, "motors", "nimm2")
