@@ -40,7 +40,8 @@ THREE = "/usr/share/javascript/three"
 EXTRA_FLAGS = []  # --chromium-flag
 
 # The bench scene: an arena with N robots; lpzBench.frame(step) feeds the frame of that step
-# (a message turned into JSON text and parsed, as if it came from the viewer's WebSocket).
+# (encoded as the viewer's binary frame message and decoded by the page's own decoder, as if it
+# came from the viewer's WebSocket).
 SCENE = r"""
 window.lpzBench = (function (robots) {
   var S = 4294967295, Q = [0, Math.SQRT1_2, 0, Math.SQRT1_2];
@@ -67,6 +68,22 @@ window.lpzBench = (function (robots) {
         rays: [{channel: 2, body: 0, origin: [0.45, 0.1, 0], direction: [0.97, 0.24, 0], range: 1},
                {channel: 3, body: 0, origin: [0.45, -0.1, 0], direction: [0.97, -0.24, 0], range: 1}]}});
   }
+  lpz.feed({type: 'owners', owners: ids});
+  // The viewer's frame message (docs/viewer.md, Frames): header, then per robot 21 pose and 4 sensor float32s.
+  function encode(step, t, bodies, sensors) {
+    var buffer = new ArrayBuffer(28 + ids.length * (12 + 4 * 25)), view = new DataView(buffer), at = 28;
+    view.setUint32(0, 0x4C505A46, false);
+    view.setUint32(4, ids.length, true);
+    view.setBigUint64(8, BigInt(step), true);
+    view.setFloat64(16, t, true);
+    view.setUint32(24, ids.length, true);
+    ids.forEach(function (id, i) {
+      view.setUint32(at, i, true); view.setUint32(at + 4, 21, true); view.setUint32(at + 8, 4, true);
+      new Float32Array(buffer, at + 12, 25).set(bodies[id].concat(sensors[id]));
+      at += 12 + 4 * 25;
+    });
+    return buffer;
+  }
   function frame(step) {
     var t = step * 0.01, bodies = {}, sensors = {};
     ids.forEach(function (id, i) {
@@ -76,7 +93,7 @@ window.lpzBench = (function (robots) {
       bodies[id] = [x, y, 0.26, 0, 0, qz, qw, x + px, y + py, 0.255, 0, 0, 0, 1, x - px, y - py, 0.255, 0, 0, 0, 1];
       sensors[id] = [0, 0, 0.5 + 0.5 * Math.sin(t + i), 0.5 + 0.5 * Math.cos(t + i)];
     });
-    lpzApp.handle(JSON.parse(JSON.stringify({type: 'frame', step: step, sim_time: t, bodies: bodies, sensors: sensors})));
+    lpzApp.handle(lpzDecodeFrame(encode(step, t, bodies, sensors), lpzApp.frameOwners));
   }
   // the whole arena in view, every robot drawn
   function overview() {

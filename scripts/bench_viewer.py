@@ -156,7 +156,7 @@ def loop(build, path, agent_ids, viewer_exe):
         viewer.terminate()
         viewer.wait(timeout=30)
         extra = (page.rate(), page.robots_seen, used[2], float(m.group(2)), used[0] + used[1], used[3])
-    return rtf, extra
+    return rtf, extra, used[0] + used[1]
 
 
 def main():
@@ -185,11 +185,13 @@ def main():
         kinds.append((f"with the viewer {args.viewer_before} and a page", os.path.abspath(args.viewer_before)))
     # A B B A A B ... (A B C C B A ...): the load of a shared host drifts; alternating the order cancels a steady drift.
     rtfs = {name: [] for name, _ in kinds}
+    loop_cpu = {name: [] for name, _ in kinds}
     extras = {name: [] for name, _ in kinds}
     for i in range(args.repeat):
         for name, exe in (kinds if i % 2 == 0 else kinds[::-1]):
-            rtf, extra = loop(args.build, path, ids, exe)
+            rtf, extra, cpu = loop(args.build, path, ids, exe)
             rtfs[name].append(rtf)
+            loop_cpu[name].append(cpu)
             if extra:
                 extras[name].append(extra)
     medians = {name: statistics.median(rtfs[name]) for name, _ in kinds}
@@ -197,12 +199,14 @@ def main():
     print(f"Lockstep loop, {args.robots} TwoWheeled robots in one world, one controller_agent (Sox), cyclone, "
           f"{args.steps} steps of {DT} s, pose every {pose_interval} steps (about {steps_per_s / pose_interval:.0f} "
           f"pose updates per second per robot); runs alternate (A B B A ...), medians of {args.repeat}\n")
-    print("| run | real-time factor (runs) | median | slowdown against the loop without a viewer |")
-    print("|---|---:|---:|---:|")
+    # The loop's own CPU (sim_server + controller_agent) grows with a viewer too: its writers send to one more reader.
+    print("| run | real-time factor (runs) | median | slowdown against the loop without a viewer | "
+          "sim + agent CPU s (median) |")
+    print("|---|---:|---:|---:|---:|")
     for name, exe in kinds:
         slowdown = 100 * (floor - medians[name]) / floor
         print(f"| {name} | {' / '.join(f'{x:.2f}' for x in rtfs[name])} | {medians[name]:.2f} | "
-              f"{'(the floor)' if exe is None else f'{slowdown:.1f} %'} |")
+              f"{'(the floor)' if exe is None else f'{slowdown:.1f} %'} | {statistics.median(loop_cpu[name]):.2f} |")
     slowdown = 100 * (floor - medians[kinds[1][0]]) / floor
     print(f"\nslowdown {slowdown:.1f} % (target: at most 5 %) -> {'ok' if slowdown <= 5 else 'NOT MET'}")
     print("\nWhat the viewer costs the host, run by run (load-independent: if the host is saturated, the loop loses "

@@ -40,6 +40,15 @@ def twowheeled_config(tmp, steps, domain=DOMAIN, realtime_factor=0):
     return cfg
 
 
+def thread_nice_values(pid):
+    """The nice value of every thread of a process (field 19 of /proc/PID/task/TID/stat)."""
+    values = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{tid}/stat") as f:
+            values.append(int(f.read().rsplit(")", 1)[1].split()[16]))
+    return values
+
+
 def at_or_before(steps, rows, k):
     """The recorded row of the newest step <= k (poses come every pose_interval steps)."""
     return rows[max(i for i, s in enumerate(steps) if s <= k)]
@@ -217,10 +226,11 @@ class Replay(ViewerTest):
         c.wait_for(lambda m: m["type"] == "params" and m["owner"] == "sox0")
 
     def test_seek_sends_that_steps_pose_and_values(self):
-        _, port = self.start_viewer("--replay", self.db)
+        viewer, port = self.start_viewer("--replay", self.db)
         c = self.connect(port)
         c.wait_for(lambda m: m["type"] == "frame")
         self.assertEqual(c.kinds, {"frame:binary"}, "frames come as binary messages only")
+        self.assertEqual(set(thread_nice_values(viewer.proc.pid)), {os.nice(0)}, "a replay keeps its nice value")
         self.assertEqual(sorted(c.owners), ["arena", "nimm2"], "the owner table: the robot, the world's movable obstacle")
         c.send(type="subscribe", id="m", source="motors:nimm2", pattern="*", seq=1)
         self.assertTrue(c.reply(1)["ok"])
@@ -526,6 +536,18 @@ class Live(ViewerTest):
         r = c.reply(1)
         self.assertFalse(r["ok"])
         self.assertEqual(r["message"], "read-only viewer: start it with --control")
+
+    def test_the_viewer_yields_the_cpu_to_the_experiment(self):
+        self.start_run()
+        own = os.nice(0)
+        viewer, port = self.start_viewer("--config", self.path)
+        c = self.connect(port)
+        c.wait_for(lambda m: m["type"] == "frame" and "nimm2" in m["bodies"], timeout=30, what="a frame of nimm2")
+        nice = thread_nice_values(viewer.proc.pid)
+        self.assertGreater(len(nice), 3, "the middleware's threads too")
+        self.assertEqual(set(nice), {max(own, 10)}, "every thread at nice 10 (the default)")
+        as_started, _ = self.start_viewer("--config", self.path, "--nice", "0", name="viewer_nice0")
+        self.assertEqual(set(thread_nice_values(as_started.proc.pid)), {own})
 
     def test_a_sim_that_restarts_is_followed(self):
         self.start_run()

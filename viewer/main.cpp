@@ -7,9 +7,12 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -73,6 +76,18 @@ std::string find_web_dir(const std::string& requested) {
   return LPZ_VIEWER_SOURCE_WEB_DIR;
 }
 
+// Watching must not slow the experiment: on a host whose cores the experiment's processes fill, a
+// viewer at a higher nice value gets the time they leave, and its threads (the middleware's receive
+// threads woken by every pose sample among them) do not preempt theirs. Before any thread starts,
+// since threads inherit it. Never lowers a nice value the viewer was started with.
+std::string yield_cpu(int nice) {
+  errno = 0;
+  const int now = getpriority(PRIO_PROCESS, 0);
+  if (errno != 0 || nice <= now) return "";
+  if (setpriority(PRIO_PROCESS, 0, nice) != 0) return std::string("cannot set nice ") + std::to_string(nice) + ": " + std::strerror(errno);
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,6 +105,10 @@ int main(int argc, char** argv) {
   app.add_option("--run", run, "with --replay: the run to show (default: the newest)");
   app.add_option("--web", web_dir, "serve the page from this folder");
   app.add_option("--three", options.three_dir, "three.js folder (default Debian's libjs-three)");
+  int nice = 10;
+  app.add_option("--nice", nice, "CPU priority while watching a live experiment (nice value; default 10: the "
+                                 "experiment's processes come first; 0: as started)")
+      ->check(CLI::Range(0, 19));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -104,7 +123,9 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
+  const std::string nice_problem = replay_path.empty() ? yield_cpu(nice) : "";
   lpz::setup_logging("viewer", common.log_level);
+  if (!nice_problem.empty()) spdlog::warn("{}", nice_problem);
   options.web_dir = find_web_dir(web_dir);
   if (!std::filesystem::exists(std::filesystem::path(options.web_dir) / "index.html"))
     spdlog::warn("no page in {} (index.html missing): only the WebSocket works", options.web_dir);
