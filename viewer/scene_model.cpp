@@ -106,8 +106,7 @@ void SceneModel::store_sample(const std::string& source, uint64_t step, double s
 }
 
 void SceneModel::note_owner(const std::string& owner) {
-  if (owner_index_.count(owner)) return;
-  owner_index_[owner] = static_cast<uint32_t>(owners_.size());
+  if (!known_owners_.insert(owner).second) return;
   owners_.push_back(owner);
   announce("owners", {{"type", "owners"}, {"owners", owners_}});
 }

@@ -134,7 +134,7 @@ class SceneModel {
   void store_sample(const std::string& source, uint64_t step, double sim_time, const std::vector<double>& values);
   void advance_clock(uint64_t step, double sim_time);
   void frame_changed() { frame_version_ = bump(); }
-  // The owner's index in the frames' owner table; a new owner is announced.
+  // Adds a new owner to the frames' owner table, and announces the grown table.
   void note_owner(const std::string& owner);
   void status_changed() { status_version_ = bump(); }
   std::string encode_frame() const;
@@ -159,7 +159,7 @@ class SceneModel {
   mutable uint64_t cached_frame_version_ = 0;
   mutable std::shared_ptr<const std::string> cached_frame_;
   std::vector<std::string> owners_;  // append-only: an index stays valid for every client
-  std::map<std::string, uint32_t> owner_index_;
+  std::set<std::string> known_owners_;
   std::optional<json> replay_state_;
   std::map<std::string, int> interest_;
   int clients_ = 0;
