@@ -4,11 +4,13 @@ sim_server, controller_agent, logger_service over loopback DDS, the viewer as
 a process of its own, and plain WebSocket clients (python3-websocket) in the
 page's place."""
 
+import array
 import json
 import os
 import re
 import socket
 import sqlite3
+import struct
 import subprocess
 import sys
 import time
@@ -16,7 +18,8 @@ import unittest
 
 import yaml
 
-from lpztest import AGENT, BUILD_DIR, DOMAIN, LOGGER, LPZ_LOG, SIM, SOURCE_DIR, ProcessTest, class_folder, frames
+from lpztest import (AGENT, BUILD_DIR, DOMAIN, LOGGER, LPZ_LOG, SIM, SOURCE_DIR, ProcessTest, class_folder, float32,
+                     frames)
 
 try:
     import websocket  # python3-websocket (Debian); tests run with /usr/bin/python3
@@ -37,23 +40,75 @@ def twowheeled_config(tmp, steps, domain=DOMAIN, realtime_factor=0):
     return cfg
 
 
+def thread_nice_values(pid):
+    """The nice value of every thread of a process (field 19 of /proc/PID/task/TID/stat)."""
+    values = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{tid}/stat") as f:
+            values.append(int(f.read().rsplit(")", 1)[1].split()[16]))
+    return values
+
+
 def at_or_before(steps, rows, k):
     """The recorded row of the newest step <= k (poses come every pose_interval steps)."""
     return rows[max(i for i, s in enumerate(steps) if s <= k)]
 
 
+FRAME_HEADER = struct.Struct("<4sIQdI")  # "LPZF", owners in the table, step, sim_time, entries (docs/viewer.md)
+FRAME_ENTRY = struct.Struct("<III")  # owner index, pose values, sensor values; then that many float32s
+
+
+def decode_frame(data, owners):
+    """A binary frame message as a dict of the page's shape: {"type": "frame", "step", "sim_time",
+    "bodies": {owner: [7 per body]}, "sensors": {robot: [...]}}; `owners` is the newest "owners" table."""
+    magic, owner_count, step, sim_time, entries = FRAME_HEADER.unpack_from(data, 0)
+    if magic != b"LPZF":
+        raise AssertionError(f"a binary message that is not a frame: {bytes(data[:16])!r}")
+    if owner_count > len(owners):
+        raise AssertionError(f"a frame of an owner table of {owner_count} before the table (have {len(owners)})")
+    bodies, sensors = {}, {}
+    at = FRAME_HEADER.size
+    for _ in range(entries):
+        owner, n_poses, n_sensors = FRAME_ENTRY.unpack_from(data, at)
+        at += FRAME_ENTRY.size
+        values = array.array("f")
+        values.frombytes(data[at:at + 4 * (n_poses + n_sensors)])
+        if sys.byteorder == "big":
+            values.byteswap()
+        at += 4 * (n_poses + n_sensors)
+        if n_poses:
+            bodies[owners[owner]] = values[:n_poses].tolist()
+        if n_sensors:
+            sensors[owners[owner]] = values[n_poses:].tolist()
+    if at != len(data):
+        raise AssertionError(f"a frame of {len(data)} bytes whose entries end at {at}")
+    return {"type": "frame", "step": step, "sim_time": sim_time, "bodies": bodies, "sensors": sensors}
+
+
 class Client:
-    """A page's place: a WebSocket to the viewer, JSON messages in and out."""
+    """A page's place: a WebSocket to the viewer, JSON messages in and out; binary frames
+    decoded as the page decodes them."""
 
     def __init__(self, port, timeout=10):
         self.ws = websocket.create_connection(f"ws://127.0.0.1:{port}/ws", timeout=timeout)
         self.seen = []
+        self.owners = []  # the frames' owner table (the newest "owners" message)
+        self.kinds = set()  # "frame:binary", "frame:text": how frames came
 
     def send(self, **message):
         self.ws.send(json.dumps(message))
 
     def recv(self):
-        message = json.loads(self.ws.recv())
+        data = self.ws.recv()
+        if isinstance(data, bytes):
+            message = decode_frame(data, self.owners)
+            self.kinds.add("frame:binary")
+        else:
+            message = json.loads(data)
+            if message["type"] == "owners":
+                self.owners = message["owners"]
+            if message["type"] == "frame":
+                self.kinds.add("frame:text")
         self.seen.append(message)
         return message
 
@@ -171,16 +226,20 @@ class Replay(ViewerTest):
         c.wait_for(lambda m: m["type"] == "params" and m["owner"] == "sox0")
 
     def test_seek_sends_that_steps_pose_and_values(self):
-        _, port = self.start_viewer("--replay", self.db)
+        viewer, port = self.start_viewer("--replay", self.db)
         c = self.connect(port)
         c.wait_for(lambda m: m["type"] == "frame")
+        self.assertEqual(c.kinds, {"frame:binary"}, "frames come as binary messages only")
+        self.assertEqual(set(thread_nice_values(viewer.proc.pid)), {os.nice(0)}, "a replay keeps its nice value")
+        self.assertEqual(sorted(c.owners), ["arena", "nimm2"], "the owner table: the robot, the world's movable obstacle")
         c.send(type="subscribe", id="m", source="motors:nimm2", pattern="*", seq=1)
         self.assertTrue(c.reply(1)["ok"])
         motor_steps, _, motors = frames(self.db, "motors", "nimm2")
         for k in (250, 17, 123):
             c.send(type="seek", step=k, seq=10 + k)
             frame = c.wait_for(lambda m: m["type"] == "frame" and m["step"] == k, what=f"frame of step {k}")
-            self.assertEqual(frame["bodies"]["nimm2"], at_or_before(self.body_steps, self.bodies, k), f"bodies of step {k}")
+            self.assertEqual(frame["bodies"]["nimm2"], float32(at_or_before(self.body_steps, self.bodies, k)),
+                             f"bodies of step {k}")
             self.assertEqual(len(frame["bodies"]["nimm2"]), 7 * self.robot_geometry["body_count"])
             self.assertIn("arena", frame["bodies"], "the world's movable obstacle")
             self.assertEqual(len(frame["sensors"]["nimm2"]), 2 + 2)
@@ -477,6 +536,18 @@ class Live(ViewerTest):
         r = c.reply(1)
         self.assertFalse(r["ok"])
         self.assertEqual(r["message"], "read-only viewer: start it with --control")
+
+    def test_the_viewer_yields_the_cpu_to_the_experiment(self):
+        self.start_run()
+        own = os.nice(0)
+        viewer, port = self.start_viewer("--config", self.path)
+        c = self.connect(port)
+        c.wait_for(lambda m: m["type"] == "frame" and "nimm2" in m["bodies"], timeout=30, what="a frame of nimm2")
+        nice = thread_nice_values(viewer.proc.pid)
+        self.assertGreater(len(nice), 3, "the middleware's threads too")
+        self.assertEqual(set(nice), {max(own, 10)}, "every thread at nice 10 (the default)")
+        as_started, _ = self.start_viewer("--config", self.path, "--nice", "0", name="viewer_nice0")
+        self.assertEqual(set(thread_nice_values(as_started.proc.pid)), {own})
 
     def test_a_sim_that_restarts_is_followed(self):
         self.start_run()
