@@ -35,7 +35,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   target_link_libraries(lpz_sim_server PUBLIC lpz_sim lpz_common)
   lpz_warnings(lpz_sim_server)
   # container.*: agents and a logger in the server's process (--agents, --logger), from their shells' libraries.
-  add_executable(sim_server main.cpp container.cpp)
+  add_executable(sim_server main.cpp serve.cpp worker.cpp container.cpp)
   target_link_libraries(sim_server PRIVATE lpz_sim_server lpz_agent_shell lpz_logger_shell CLI11::CLI11)
   lpz_warnings(sim_server)
 endif()

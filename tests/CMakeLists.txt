@@ -100,6 +100,9 @@ lpz_process_test(container_same_recording test_container.SameRecording TIMEOUT 2
 lpz_process_test(container_remote test_container.Remote TIMEOUT 240)
 lpz_process_test(container_sweep test_container.Sweep TIMEOUT 240)
 lpz_process_test(container_bad_arguments test_container.BadArguments TIMEOUT 60)
+lpz_process_test(worker_same_as_alone test_worker.SameAsAlone TIMEOUT 240)
+lpz_process_test(worker_failures test_worker.Failures TIMEOUT 120)
+lpz_process_test(worker_stop test_worker.Stop TIMEOUT 120)
 # A lossy, slow link between two hosts (network namespaces and a user-space netem of the test's own).
 lpz_process_test(netem_lossy_fastdds test_netem.LossyLink.test_lossy_fastdds)
 lpz_process_test(netem_lossy_cyclone test_netem.LossyLink.test_lossy_cyclone)
