@@ -210,9 +210,9 @@ def main(argv=None):
     run.add_argument("--rerun-failed", action="store_true", help="run failed runs again too")
     run.add_argument("--shard", help="i/N: run every N-th run starting with the i-th (1..N), for several hosts")
     run.add_argument("--mode", choices=spec.MODES,
-                     help="container: one process per run (sim_server hosting its agents and logger); separate: a "
-                          "process per component of each run; batch: many worlds per sim_server (default: the "
-                          "file's, else container)")
+                     help="worker: one sim_server per job running run after run, each hosting its agents and "
+                          "logger; container: one such process per run; separate: a process per component of "
+                          "each run; batch: many worlds per sim_server (default: the file's, else worker)")
     run.add_argument("--dds", help="DDS vendor of every process: fastdds | cyclone")
     run.add_argument("--build", default=DEFAULT_BUILD, help="build folder (default: $LPZ_BUILD_DIR, else build)")
     run.add_argument("--backend", choices=("local", "slurm"), default="local",

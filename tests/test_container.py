@@ -6,7 +6,8 @@ other processes (`lpz list`), a remote agent can take a hosted agent's robot
 over, a remote logger can record alongside the hosted one, a remote agent's
 death is noticed as between processes, a stop request (SIGTERM) ends
 everything cleanly with nothing missing, and a sweep runs each run this way
-by default with the same results. Real processes, loopback."""
+(by default in a worker process that runs one run after another) with the
+same results. Real processes, loopback."""
 
 import copy
 import os
@@ -194,31 +195,36 @@ class Remote(ContainerTest):
 
 
 class Sweep(ContainerTest):
-    """A sweep runs each run as one process by default; its table equals the process-per-component way's."""
+    """A sweep runs its runs in sim_server workers by default (one process for many runs), or one
+    process per run (container); both tables equal the process-per-component way's."""
 
-    def test_container_is_the_default_and_gives_the_same_table(self):
+    def test_worker_is_the_default_and_gives_the_same_table(self):
         from test_sweep import METRIC_COLUMNS, SweepTest, sweep_doc
         helper = SweepTest()
         helper.tmp = self.tmp
         path = helper.write_sweep(sweep_doc({"agents[0].controller.params.epsC": [0.05, 0.2]}, [1, 2], steps=300))
         tables = {}
-        for label, args in (("default", []), ("separate", ["--mode", "separate"])):
+        for label, mode, args in (("default", "worker", []), ("container", "container", ["--mode", "container"]),
+                                  ("separate", "separate", ["--mode", "separate"])):
             out = os.path.join(self.tmp, label)
             r = helper.run_sweep(path, out, "--jobs", "2", *args)
-            self.assertIn(f"({'container' if label == 'default' else 'separate'} mode, 2 at a time)", r.stdout)
+            self.assertIn(f"({mode} mode, 2 at a time)", r.stdout)
             tables[label] = helper.table(out)
             self.assertEqual({row["status"] for row in tables[label]}, {"ok"}, r.stdout)
             run_dir = os.path.join(out, tables[label][0]["run_id"])
             logs = sorted(n for n in os.listdir(run_dir) if n.endswith(".log"))
-            self.assertEqual(logs, ["sim_server.log"] if label == "default"
-                             else ["agent_sox0.log", "logger_service.log", "sim_server.log"], label)
-        with open(os.path.join(self.tmp, "default", tables["default"][0]["run_id"], "sim_server.log")) as f:
-            self.assertIn("[sox0] info: simulation sim0 stopped after 300 steps", f.read())
+            self.assertEqual(logs, ["agent_sox0.log", "logger_service.log", "sim_server.log"] if mode == "separate"
+                             else ["sim_server.log"], label)
+            self.assertFalse(os.path.exists(os.path.join(out, "batches")), f"{label}: no scratch left")
+        for label in ("default", "container"):
+            with open(os.path.join(self.tmp, label, tables[label][0]["run_id"], "sim_server.log")) as f:
+                self.assertIn("[sox0] info: simulation sim0 stopped after 300 steps", f.read())
         self.assertEqual(len(tables["default"]), 4)
-        for a, b in zip(tables["default"], tables["separate"]):
-            self.assertEqual(a["run_id"], b["run_id"])
-            for column in METRIC_COLUMNS:
-                self.assertEqual(a[column], b[column], f"{a['run_id']} {column}")
+        for other in ("container", "separate"):
+            for a, b in zip(tables["default"], tables[other]):
+                self.assertEqual(a["run_id"], b["run_id"])
+                for column in METRIC_COLUMNS:
+                    self.assertEqual(a[column], b[column], f"{a['run_id']} {column} ({other})")
 
 
 class BadArguments(ContainerTest):

@@ -312,8 +312,12 @@ class Resume(SweepTest):
     def test_kill_nine_during_a_batch_then_resume(self):
         self.kill_and_resume("batch")
 
-    def kill_and_resume(self, mode):
-        doc = sweep_doc({"agents[0].controller.params.epsC": [0.05, 0.1, 0.2]}, [1, 2], steps=1500)
+    def test_kill_nine_with_workers_then_resume(self):
+        """The workers outlive the killed sweep until their run ends (their input is gone then)."""
+        self.kill_and_resume("worker", steps=30000)
+
+    def kill_and_resume(self, mode, steps=1500):
+        doc = sweep_doc({"agents[0].controller.params.epsC": [0.05, 0.1, 0.2]}, [1, 2], steps=steps)
         path = self.write_sweep(doc)
         out = os.path.join(self.tmp, "out")
         sweep = self.start("sweep", self.sweep_argv(path, out, "--jobs", "2", "--mode", mode))
@@ -379,6 +383,21 @@ class FailingRun(SweepTest):
         self.run_sweep(path, out, "--rerun-failed", expect=1)
         self.assertNotEqual(os.stat(failed_status).st_mtime_ns, mtime)
         self.assertEqual(os.path.getsize(os.path.join(out, "summary.png")) > 0, True)
+
+
+    def test_bad_value_in_a_worker(self):
+        """In worker mode (the default) the bad run fails alone and the same worker runs the next."""
+        doc = sweep_doc({"agents[0].controller.params.epsC": [99, 0.1, 0.2]}, [1], steps=200)
+        path = self.write_sweep(doc)
+        out = os.path.join(self.tmp, "out")
+        r = self.run_sweep(path, out, "--jobs", "1", expect=1)
+        self.assertIn("(worker mode, 1 at a time)", r.stdout)
+        rows = {row["agents[0].controller.params.epsC"]: row for row in self.table(out)}
+        self.assertEqual((rows["99"]["status"], rows["0.1"]["status"], rows["0.2"]["status"]), ("failed", "ok", "ok"))
+        self.assertIn("epsC", rows["99"]["error"])
+        self.assertIn("sim_server exited with 2", rows["99"]["error"])
+        with open(os.path.join(out, rows["0.1"]["run_id"], "sim_server.log")) as f:
+            self.assertIn("none missing", f.read())
 
 
 class Determinism(SweepTest):

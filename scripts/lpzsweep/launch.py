@@ -3,6 +3,7 @@
 sim_server, as scripts/run_experiment.py starts them), watched without
 blocking so that one scheduler thread can keep many sets going."""
 
+import json
 import os
 import signal
 import subprocess
@@ -166,3 +167,124 @@ def kill_orphans(work_dir):
                 os.killpg(int(pid), signal.SIGKILL)
             except (ProcessLookupError, PermissionError):
                 pass
+
+
+class Worker:
+    """One `sim_server --worker --agents all --logger` (docs/sweeps.md): runs sent to it one after
+    another, each run as a fresh container process would run it, in one process and DDS domain held
+    for the worker's life. Its own output (outside runs) goes to `log_path`."""
+
+    def __init__(self, exe, domain, log_path, vendor=None):
+        self.domain = domain
+        argv = ([exe["sim_server"], "--worker", "--agents", "all", "--logger", "--domain", str(domain.id)]
+                + (["--dds", vendor] if vendor else []))
+        self.log_path = log_path
+        with open(log_path, "w") as log:
+            self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=log,
+                                         start_new_session=True, pass_fds=domain.fds)
+        os.set_blocking(self.proc.stdout.fileno(), False)
+        self.pending = b""
+
+    @property
+    def pid(self):
+        return self.proc.pid
+
+    def send(self, run_id, config_file, work_dir):
+        request = {"id": run_id, "config": os.path.abspath(config_file), "dir": os.path.abspath(work_dir),
+                   "log": "sim_server.log"}
+        self.proc.stdin.write((json.dumps(request) + "\n").encode())
+        self.proc.stdin.flush()
+
+    def answer(self):
+        """The answer to the run sent (a dict), or None while it runs."""
+        try:
+            chunk = self.proc.stdout.read()
+        except BlockingIOError:
+            chunk = None
+        if chunk:
+            self.pending += chunk
+        if b"\n" not in self.pending:
+            return None
+        line, self.pending = self.pending.split(b"\n", 1)
+        return json.loads(line)
+
+    def exited(self):
+        return self.proc.poll()
+
+    def close(self):
+        """No more runs: the worker ends once its input ends."""
+        try:
+            self.proc.stdin.close()
+        except OSError:
+            pass
+        try:
+            self.proc.wait(timeout=GRACE)
+        except subprocess.TimeoutExpired:
+            self.kill()
+        self.domain.release()
+
+    def kill(self):
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.proc.wait()
+
+
+class WorkerRun:
+    """A run in a Worker, watched as a ProcessSet is (poll, kill, logs): one "process",
+    sim_server, whose exit code is the worker's answer for the run."""
+
+    def __init__(self, worker, run_id, config_file, work_dir, timeout):
+        self.worker, self.work_dir = worker, work_dir
+        self.start = time.time()
+        self.deadline = self.start + timeout
+        with open(os.path.join(work_dir, PIDS_FILE), "w") as f:  # a killed sweep's worker is found by resume
+            f.write(f"{worker.pid} {start_time(worker.pid)}\n")
+        worker.send(run_id, config_file, work_dir)
+
+    def poll(self):
+        answer = self.worker.answer()
+        now = time.time()
+        if answer is not None:
+            self._done()
+            code = answer["code"]
+            if code == 0 and not answer.get("stopped"):
+                return Outcome({"sim_server": 0}, [], now - self.start)
+            why = answer.get("error") or self.error_line("sim_server")
+            stopped = " (stopped by a signal)" if answer.get("stopped") else ""
+            return Outcome({"sim_server": code}, [("sim_server", f"sim_server exited with {code}{stopped}: {why}")],
+                           now - self.start)
+        exited = self.worker.exited()
+        if exited is not None:
+            self._done()
+            return Outcome({"sim_server": exited}, [("sim_server", f"sim_server (worker) ended with {exited} during "
+                                                                   f"the run: {self.error_line('sim_server')}")],
+                           now - self.start)
+        if now > self.deadline:
+            self.kill()
+            return Outcome({"sim_server": None}, [("sim_server", "sim_server still running at the run's timeout: "
+                                                                 + self.error_line("sim_server"))], now - self.start)
+        return None
+
+    def _done(self):
+        try:
+            os.remove(os.path.join(self.work_dir, PIDS_FILE))  # the worker goes on with other runs
+        except OSError:
+            pass
+
+    def kill(self):
+        """Ends the run by ending its worker (which then takes no more runs)."""
+        self.worker.kill()
+        self._done()
+
+    def log_text(self, name):
+        try:
+            with open(os.path.join(self.work_dir, name + ".log"), errors="replace") as f:
+                return f.read()
+        except OSError:
+            return ""
+
+    def error_line(self, name):
+        return error_line(self.log_text(name))

@@ -21,7 +21,7 @@ class Unit:
 
     def __init__(self, runs, batched):
         self.runs, self.batched = runs, batched
-        self.procs = self.domain = self.work_dir = self.renames = None
+        self.procs = self.domain = self.work_dir = self.renames = self.worker = None
 
 
 class Progress:
@@ -83,6 +83,8 @@ class Scheduler:
         self.failed_before = []
         self.attempts = {}     # run id -> attempts in this session
         self.metric_columns = metrics.columns(sweep.metrics)
+        self.workers = []  # worker mode: the sim_server workers, each with its domain
+        self.idle = []     # those without a run
 
     def run_dir(self, run):
         return os.path.join(self.out_dir, run.run_id)
@@ -151,6 +153,7 @@ class Scheduler:
                     outcome = unit.procs.poll()
                     if outcome is not None:
                         running.remove(unit)
+                        self._worker_free(unit.worker)
                         queue.extendleft(reversed(self._finish(unit, outcome, progress)))
                 waiting = sum(len(u.runs) for u in queue)
                 progress.show(*self._counts(), sum(len(u.runs) for u in running), waiting)
@@ -158,7 +161,13 @@ class Scheduler:
         finally:
             for unit in running:  # interrupted: those runs stay unfinished, resume reruns them
                 unit.procs.kill()
-                unit.domain.release()
+                if unit.domain:
+                    unit.domain.release()
+            for worker in self.workers:  # their input ends: idle ones exit (killed ones are gone)
+                worker.close()
+                if worker.exited() == 0:
+                    os.remove(worker.log_path)
+            self.workers, self.idle = [], []
         progress.show(*self._counts(), 0, 0, force=True)
         self.write_table()
         try:
@@ -175,7 +184,43 @@ class Scheduler:
         failed = sum(1 for r in self.records.values() if r["status"] != "ok")
         return len(self.records) - failed, failed
 
+    def _worker(self):
+        """An idle worker (a new one while fewer than jobs run), or None when no domain is free."""
+        if self.idle:
+            return self.idle.pop()
+        domain = domains.acquire()
+        if domain is None:
+            return None
+        os.makedirs(self.scratch, exist_ok=True)
+        log = os.path.join(self.scratch, f"worker{len(self.workers) + 1}_{os.getpid()}.log")
+        worker = launch.Worker(self.exe, domain, log, self.vendor)
+        self.workers.append(worker)
+        return worker
+
+    def _worker_free(self, worker):
+        """After its run: idle again, or gone (killed at a timeout, crashed)."""
+        if worker is None:
+            return
+        if worker.exited() is None:
+            self.idle.append(worker)
+        else:
+            self.workers.remove(worker)
+            worker.kill()
+            worker.domain.release()
+
     def _start(self, unit):
+        if self.mode == "worker" and not unit.batched:
+            config = build.run_config(unit.runs[0], self.sweep.base_dir)
+            if config.get("agents"):  # (a worker hosts all agents of each run: a file without them runs alone)
+                unit.worker = self._worker()
+                if unit.worker is None:
+                    return False
+                unit.work_dir = self.run_dir(unit.runs[0])
+                config_file = os.path.join(unit.work_dir, "config.yaml")
+                build.write(config, config_file)
+                unit.procs = launch.WorkerRun(unit.worker, unit.runs[0].run_id, config_file, unit.work_dir,
+                                              self.sweep.timeout)
+                return True
         unit.domain = domains.acquire()
         if unit.domain is None:
             return False  # every domain id is taken: wait for a unit to end
@@ -194,12 +239,13 @@ class Scheduler:
         agent_ids = [a["id"] for a in config.get("agents") or []]
         unit.procs = launch.ProcessSet(self.exe, config_file, agent_ids, unit.work_dir, unit.domain,
                                        self.sweep.timeout, self.vendor, one_agent_process=unit.batched,
-                                       container=self.mode == "container")
+                                       container=self.mode in ("container", "worker"))
         return True
 
     def _finish(self, unit, outcome, progress):
         """Records the unit's runs; returns units to run again (the runs of a failed batch, alone)."""
-        unit.domain.release()
+        if unit.domain:
+            unit.domain.release()
         if unit.batched and not outcome.ok and lost_frames_only(outcome) and self._may_retry(unit.runs):
             self.note(f"batch {unit.runs[0].run_id} (+{len(unit.runs) - 1}): {outcome.failures[0][1]}; trying again")
             self._clean(unit.work_dir, keep=False)
@@ -290,7 +336,7 @@ class Scheduler:
 
 def lost_frames_only(outcome):
     """Only the logger failed, and because frames were missing: worth another attempt."""
-    # A sim_server exits 5 only when it hosts the logger (container mode).
+    # A sim_server exits 5 only when it hosts the logger (container and worker mode).
     return all(name in ("logger_service", "sim_server") and launch.LOGGER_LOST_FRAMES in message
                for name, message in outcome.failures)
 

@@ -109,9 +109,9 @@ def batch_script(sweep, out, build, res, tasks, options):
     lines = ["#!/bin/bash",
              f"# lpzdds sweep '{sweep.name}': {plural(runs, 'run')}, {res.runs_per_task} per array task; "
              f"{plural(len(tasks), 'task')} in this submission.",
-             "# Written by scripts/sweep.py run --backend slurm (docs/sweeps.md). Each task runs its runs' own",
-             "# sim_server hosting its agents and logger (container mode; or as separate processes), loopback only,",
-             "# each run in its own DDS domain.",
+             "# Written by scripts/sweep.py run --backend slurm (docs/sweeps.md). Each task runs its runs in",
+             "# sim_server workers, one per CPU, run after run, each run hosting its agents and logger (worker",
+             "# mode; or a process per run, or separate processes), loopback only, each in its own DDS domain.",
              f"#SBATCH --job-name={shlex.quote('lpz-' + sweep.name)}",
              f"#SBATCH --array={array_spec(tasks, res.throttle)}",
              f"#SBATCH --cpus-per-task={res.cpus_per_task}",

@@ -11,7 +11,7 @@ how to run. Every mistake is reported as `file: key: what is wrong`.
     seeds: [1, 2, 3]                  # or {count: 5, start: 1}
     metrics: [mean_abs_motor, ..., {name: t_fast, series: speed, above: 0.2, window: 20}]
     jobs: 2                           # runs at the same time (default: cores; container mode 4 per core)
-    mode: container                   # container | separate | batch (default container)
+    mode: worker                      # worker | container | separate | batch (default worker)
     batch_size: 4                     # worlds per sim_server in batch mode (default: jobs)
     timeout: 600                      # wall seconds per run (batch: per batch)
     retries: 2                        # runs again a run whose recording lost frames
@@ -37,9 +37,10 @@ from .metrics import METRIC_NAMES, SERIES_NAMES
 
 SWEEP_KEYS = ("name", "base", "set", "grid", "seeds", "metrics", "jobs", "mode", "batch_size", "timeout", "retries",
               "plot", "slurm")
-MODES = ("container", "separate", "batch")
-# One process per run (sim_server hosting its agents and logger): the fastest way (docs/sweeps.md).
-DEFAULT_MODE = "container"
+MODES = ("worker", "container", "separate", "batch")
+# One sim_server --worker per job, running run after run, each hosting its agents and logger: the fastest
+# way (docs/sweeps.md).
+DEFAULT_MODE = "worker"
 MAX_RUNS = 100000  # more runs than this in one sweep file is a typo (a range step, a seed count), not a plan
 
 
