@@ -37,6 +37,10 @@ class Recording {
   // summary on stdout. Returns the exit code: 0, 5 when frames were missing,
   // 6 when the store failed (what was committed before is kept).
   int run(const std::atomic<bool>& stop);
+  // The components of the plan's config.local_nodes have ended (LoggerConfig::local_nodes).
+  void local_nodes_ended() {
+    if (service_) service_->local_nodes_ended();
+  }
 
  private:
   dds::Participant& participant_;

@@ -276,6 +276,20 @@ bool LoggerService::announce_readiness() {
 
 bool LoggerService::sims_stopped() const { return !sims_.empty() && stopped_sims_.size() >= sims_.size(); }
 
+void LoggerService::local_nodes_ended() {
+  local_nodes_ended_ = true;
+  signal_->notify();
+}
+
+bool LoggerService::only_local_writers() const {
+  if (!local_nodes_ended_) return false;
+  for (const auto& [sim, seen] : sims_)
+    if (!config_.local_nodes.count(sim)) return false;
+  for (const auto& s : streams_)
+    if (s->kind == "internals" && !config_.local_nodes.count(s->name)) return false;
+  return true;
+}
+
 // Every frame taken: its incarnation (a restarted server's steps begin again) and the progress in it.
 void LoggerService::took(Stream& s, uint64_t step, uint64_t incarnation) {
   if (std::find(s.incarnations.begin(), s.incarnations.end(), incarnation) == s.incarnations.end()) {
@@ -540,7 +554,7 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
       if (!stopped_at) stopped_at = now;
       // Drain: frames still in flight when the sims said they stopped.
       if ((now - last_data > config_.drain_quiet && now - *stopped_at > config_.drain_quiet) ||
-          now - *stopped_at > config_.drain_max)
+          now - *stopped_at > config_.drain_max || only_local_writers())
         break;
     }
   }

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,11 @@ struct LoggerConfig {
   // is quiet for drain_quiet, at most this long (an experiment stopped as a
   // whole still brings its sims' last frames and their end).
   std::chrono::milliseconds stop_grace{1500};
+  // A logger in a sim_server's process: the ids of the components there (the server, its agents).
+  // Once the host says they ended (local_nodes_ended()) and every sim and agent this logger has heard
+  // of is one of them, their frames are all in its readers (a write within the process delivers
+  // before it returns), so the run ends without waiting for drain_quiet.
+  std::set<std::string> local_nodes;
 };
 
 struct LoggerSummary {
@@ -58,6 +64,8 @@ class LoggerService {
   // Records until the followed simulations stopped, or `stop` turns true
   // (then what is in flight, see stop_grace), or until the store fails.
   LoggerSummary run(const std::atomic<bool>& stop);
+  // The components of config.local_nodes have ended (called from another thread).
+  void local_nodes_ended();
 
  private:
   struct Stream;
@@ -77,6 +85,7 @@ class LoggerService {
   void publish_progress();
   void index_paced_streams();
   bool sims_stopped() const;
+  bool only_local_writers() const;
   LoggerSummary record_until_stopped(const std::atomic<bool>& stop);
   LoggerSummary summarize();
 
@@ -117,6 +126,7 @@ class LoggerService {
   std::map<std::string, uint32_t> world_bodies_;  // world_bodies_name -> its movable obstacles
   std::map<std::string, uint64_t> stopped_sims_;  // sim id -> steps done when it first stopped
   std::map<std::string, bool> sims_;              // sim id -> seen
+  std::atomic<bool> local_nodes_ended_{false};
   std::map<std::string, NodeState> sim_state_;    // sim id -> its state as last announced
   std::map<std::string, bool> lockstep_;          // robot id -> served in lockstep
   // We were ready for a robot before its lockstep server started: its sensors

@@ -32,6 +32,10 @@ Container::Container(dds::Participant& participant, const Experiment& exp, Serve
     // server, and so the logger, before that last step. The default 0.5 s is for loggers far from
     // the run; here it would be most of a short run's end.
     hosted.logger->config.drain_quiet = 20ms;
+    // Frames from this process are in its readers once their writers have ended: told so, the
+    // logger ends without that wait when nobody else sends (container.run).
+    hosted.logger->config.local_nodes.insert(config.id);
+    for (const auto& plan : hosted.agents) hosted.logger->config.local_nodes.insert(plan.config.id);
     recording_ = std::make_unique<logger::Recording>(participant, exp, std::move(*hosted.logger));
   }
   server_ = std::make_unique<SimServer>(participant, std::move(config), std::move(worlds));
@@ -68,6 +72,7 @@ int Container::run(const std::atomic<bool>& stop) {
   // After a failed start nothing will end the agents and the logger but us.
   if (code != 0) stop_components_ = true;
   const auto failures = agents_->join();
+  if (recording_) recording_->local_nodes_ended();
   for (const auto& failure : failures) std::cerr << "sim_server: agent " << failure << "\n";
   if (logger.joinable()) logger.join();
   if (code == 0 && !failures.empty()) code = 3;
