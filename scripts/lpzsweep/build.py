@@ -30,9 +30,13 @@ def run_config(run, base_dir):
     return config
 
 
+# libyaml's emitter when PyYAML has it (Debian's does): a run's file is written at each start.
+DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def write(config, path):
     with open(path, "w") as f:
-        yaml.safe_dump(config, f, sort_keys=False)
+        yaml.dump(config, f, Dumper=DUMPER, sort_keys=False)
 
 
 def absolutize_files(config, base_dir):

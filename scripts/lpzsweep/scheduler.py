@@ -5,6 +5,7 @@ going, each unit in its own DDS domain, and writes each run's status and the
 results table as runs finish."""
 
 import os
+import select
 import shutil
 import sys
 import time
@@ -13,7 +14,9 @@ from collections import deque
 from . import build, domains, launch, metrics, recording, results, spec
 
 POLL = 0.05  # [s]
-CONTAINER_JOBS_PER_CORE = 4  # default jobs in container mode
+# Default jobs per core: a run in one process mostly waits while it starts and ends (process start,
+# the recording's commits and syncs), so more runs than cores keep the cores busy (docs/sweeps.md).
+JOBS_PER_CORE = {"container": 4, "worker": 2}
 
 
 class Unit:
@@ -68,10 +71,8 @@ class Scheduler:
         self.exe = launch.binaries(build_dir)
         self.mode = mode or sweep.mode
         self.jobs = jobs or sweep.jobs
-        if not jobs and not sweep.jobs_given and self.mode == "container":
-            # A run in one process mostly waits while it starts and ends (process start, the
-            # recording's commits): more runs than cores keep the cores busy (docs/sweeps.md).
-            self.jobs = CONTAINER_JOBS_PER_CORE * (os.cpu_count() or 1)
+        if not jobs and not sweep.jobs_given and self.mode in JOBS_PER_CORE:
+            self.jobs = JOBS_PER_CORE[self.mode] * (os.cpu_count() or 1)
         self.batch_size = sweep.batch_size if jobs is None else min(sweep.batch_size, jobs)
         self.vendor = vendor
         self.runs = list(runs) if runs is not None else spec.shard(sweep.runs, shard) if shard else list(sweep.runs)
@@ -149,15 +150,22 @@ class Scheduler:
             while queue or running:
                 while queue and self._room_for(queue[0], running) and self._start(queue[0]):
                     running.append(queue.popleft())
+                ended = []
                 for unit in list(running):
                     outcome = unit.procs.poll()
                     if outcome is not None:
                         running.remove(unit)
                         self._worker_free(unit.worker)
-                        queue.extendleft(reversed(self._finish(unit, outcome, progress)))
+                        ended.append((unit, outcome))
+                # The freed workers get their next runs before the ended runs' metrics are computed.
+                while ended and queue and self._room_for(queue[0], running) and self._start(queue[0]):
+                    running.append(queue.popleft())
+                for unit, outcome in ended:
+                    queue.extendleft(reversed(self._finish(unit, outcome, progress)))
                 waiting = sum(len(u.runs) for u in queue)
                 progress.show(*self._counts(), sum(len(u.runs) for u in running), waiting)
-                time.sleep(POLL)
+                if not ended:
+                    wait_for_news(running, POLL)
         finally:
             for unit in running:  # interrupted: those runs stay unfinished, resume reruns them
                 unit.procs.kill()
@@ -332,6 +340,15 @@ class Scheduler:
             return
         records = [self.records[r.run_id] for r in self.runs if r.run_id in self.records]
         results.write_table(self.table, records, list(self.sweep.grid), self.metric_columns)
+
+
+def wait_for_news(running, timeout):
+    """Sleeps up to `timeout`, less when a worker answers (process sets are polled)."""
+    answers = [u.procs.worker.proc.stdout for u in running if isinstance(u.procs, launch.WorkerRun)]
+    if answers and len(answers) == len(running):
+        select.select(answers, [], [], timeout)
+    else:
+        time.sleep(timeout)
 
 
 def lost_frames_only(outcome):
