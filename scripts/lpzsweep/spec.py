@@ -10,7 +10,7 @@ how to run. Every mistake is reported as `file: key: what is wrong`.
       agents[0].wiring.strength: {range: {start: 0, stop: 0.1, step: 0.05}}
     seeds: [1, 2, 3]                  # or {count: 5, start: 1}
     metrics: [mean_abs_motor, ..., {name: t_fast, series: speed, above: 0.2, window: 20}]
-    jobs: 2                           # runs at the same time (default: cores; container mode 4 per core)
+    jobs: 2                           # runs at the same time (default: cores; worker mode 2, container mode 4 per core)
     mode: worker                      # worker | container | separate | batch (default worker)
     batch_size: 4                     # worlds per sim_server in batch mode (default: jobs)
     timeout: 600                      # wall seconds per run (batch: per batch)
