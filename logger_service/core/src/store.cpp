@@ -442,7 +442,9 @@ class Store::Impl {
   sql::Database checkpointer_;
   std::mutex checkpoint_mutex_;
   static constexpr std::chrono::seconds kCheckpointInterval{1};
-  Clock::time_point last_checkpoint_{};  // guarded by checkpoint_mutex_
+  // Guarded by checkpoint_mutex_. The first checkpoint a second after opening: a short run's WAL is
+  // copied once, when the store closes, instead of also at its first flush (each costs two syncs).
+  Clock::time_point last_checkpoint_ = Clock::now();
   mutable std::mutex mutex_;
   std::unordered_map<int64_t, Source> sources_;
   std::optional<sql::Statement> insert_gap_, update_counters_, insert_switch_;
@@ -472,14 +474,18 @@ Store Store::open(const std::string& path) {
     // Short wait: a database held by another writer is an error to report,
     // not something to hang on.
     sqlite3_busy_timeout(db.handle(), 2000);
+    // Making the file (its switch to WAL, the schema) without syncs: six of them, a third of a
+    // short run's end-to-end time on a slow disk, and a file cut short by a power cut there holds
+    // no frames yet. The first checkpoint syncs the WAL, schema included, before it copies it.
+    db.exec("PRAGMA synchronous = OFF");
     db.exec("PRAGMA journal_mode = WAL");
-    // WAL + NORMAL: a committed batch survives a killed process (not
-    // necessarily a power cut), at a fraction of FULL's fsync cost.
-    db.exec("PRAGMA synchronous = NORMAL");
     db.exec("PRAGMA cache_size = -65536");
     db.exec("BEGIN IMMEDIATE");
     schema::create(db);
     db.exec("COMMIT");
+    // WAL + NORMAL: a committed batch survives a killed process (not
+    // necessarily a power cut), at a fraction of FULL's fsync cost.
+    db.exec("PRAGMA synchronous = NORMAL");
     sqlite3_busy_timeout(db.handle(), 5000);
     // Checkpoints run from flush() on their own connection; the automatic
     // one (in the appending thread) is only a safety net against a WAL that
