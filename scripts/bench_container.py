@@ -8,13 +8,17 @@ change in the machine's load hits both alike:
   one     one TwoWheeled run (Sox, everything recorded) in one process
           (sim_server --agents all --logger): its stepping loop, and the whole
           process from launch to exit; start-up = launch to the first step;
-  sweep   a sweep of N TwoWheeled runs in container mode, all at once, against
-          two compute-bound loops running at the same time (two cores' bound);
+  sweep   a sweep of N TwoWheeled runs as the sweep tool runs it by default
+          (worker mode: sim_server workers, run after run) and in container mode
+          (a process per run), against two bound processes running at the same
+          time, N/2 runs each (two cores' bound): their stepping loops alone
+          (loop bound) and their whole runs, building the world and opening and
+          closing the recording per run (whole-run bound);
   many    R TwoWheeled robots in one world and one process, robot-seconds per
           second, against the bound's loop over the same robots.
 The process-per-component way of the same run is shown for reference.
 
-    scripts/bench_container.py [--repeat 3] [--steps 3000] [--sweep-runs 8] [--robots 50] [--kinds]
+    scripts/bench_container.py [--repeat 3] [--steps 3000] [--sweep-runs 8] [--robots 50] [--kinds] [--sweep-only]
 """
 
 import argparse
@@ -56,19 +60,26 @@ def experiment(folder, robots, steps, name):
     return path
 
 
-def bound(build, robots, seconds, count=1, cpu=None):
-    """Compute-bound loops, `count` at the same time: their summed robot-seconds per wall second.
-    `cpu` (a list) gets the loop's CPU microseconds per robot-step (of the first loop)."""
+def bound(build, robots, seconds, count=1, cpu=None, runs=1, whole=None):
+    """Compute-bound processes, `count` at the same time, `runs` runs one after another each: their summed
+    robot-seconds per wall second of the stepping loops. `cpu` (a list) gets the loop's CPU microseconds per
+    robot-step (of the first process); `whole` (a dict of lists) the summed whole-run rate ("rate", building
+    the world and opening and closing the recording included) and the CPU seconds per whole run ("cpu")."""
     argv = [os.path.join(build, "sim_server", "lpz_compute_bound"), "--kind", "TwoWheeled", "--robots", str(robots),
-            "--seconds", str(seconds)]
+            "--seconds", str(seconds), "--runs", str(runs)]
     procs = [subprocess.Popen(argv, stdout=subprocess.PIPE, text=True) for _ in range(count)]
-    total = 0.0
+    total = whole_rate = whole_cpu = 0.0
     for p in procs:
         out, _ = p.communicate()
         fields = dict(kv.split("=", 1) for kv in out.split())
         total += float(fields["robot_seconds_per_s"])
+        whole_rate += float(fields["whole_robot_seconds_per_s"])
+        whole_cpu += float(fields["whole_cpu"])
         if cpu is not None and p is procs[0]:
-            cpu.append(float(fields["cpu"]) * 1e6 / (robots * seconds * 100))
+            cpu.append(float(fields["cpu"]) * 1e6 / (robots * seconds * 100 * runs))
+    if whole is not None:
+        whole["rate"].append(whole_rate)
+        whole["cpu"].append(whole_cpu / (count * runs))
     return total
 
 
@@ -138,6 +149,18 @@ def median(values):
     return statistics.median(values)
 
 
+def measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost):
+    """Two cores' bound (two bound processes of N/2 runs each at once), then the sweep as the sweep tool
+    runs it by default (worker mode), then in container mode, each with the tool's default jobs."""
+    rows["b2"].append(bound(args.build, 1, seconds, count=2, runs=max(args.sweep_runs // 2, 1), whole=b2_whole))
+    for mode, key in (("worker", "sweep"), ("container", "sweep_container")):
+        m = sweep_bench.measure(args.build, mode, args.sweep_runs, args.steps, "TwoWheeled", folder, jobs=0)
+        rows[key].append(m.rate)
+        rows[key + "_cpu"].append(m.cpu)
+        jobs[mode] = m.jobs
+        lost += [f"sweep ({mode})"] * (m.retries + m.failed)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.environ.get("LPZ_BUILD_DIR", os.path.join(ROOT, "build")))
@@ -147,6 +170,7 @@ def main():
     ap.add_argument("--robots", type=int, default=50, help="robots in the many-robot case")
     ap.add_argument("--many-steps", type=int, default=600)
     ap.add_argument("--kinds", action="store_true", help="first the bound of every robot kind (lpz_compute_bound)")
+    ap.add_argument("--sweep-only", action="store_true", help="only the sweep's cases")
     ap.add_argument("--middleware-too", action="store_true",
                     help="the one-process cases also with LPZ_INPROC=0 (the middleware delivers within the process)")
     args = ap.parse_args()
@@ -162,10 +186,16 @@ def main():
     rows = {k: [] for k in ("b1", "loop", "whole", "startup", "sep_loop", "sep_whole", "sep_startup",
                             "b2", "sweep", "bm", "many_loop", "many_whole", "many_startup", "values_one",
                             "values_many", "mw_loop", "mw_sweep", "mw_many_loop", "b1_cpu", "one_cpu",
-                            "one_thread_cpu", "bm_cpu", "many_cpu", "many_thread_cpu")}
+                            "one_thread_cpu", "bm_cpu", "many_cpu", "many_thread_cpu", "sweep_container",
+                            "sweep_cpu", "sweep_container_cpu")}
+    b2_whole = {"rate": [], "cpu": []}
+    jobs = {}
     lost = []
     try:
         for _ in range(args.repeat):
+            if args.sweep_only:
+                measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost)
+                continue
             rows["b1"].append(bound(args.build, 1, seconds, cpu=rows["b1_cpu"]))
             one = Run(args.build, one_path, 1, args.steps, container=True)
             rows["loop"].append(one.loop)
@@ -179,10 +209,7 @@ def main():
             rows["sep_loop"].append(sep.loop)
             rows["sep_whole"].append(sep.whole)
             rows["sep_startup"].append(sep.startup)
-            rows["b2"].append(bound(args.build, 1, seconds, count=2))
-            m = sweep_bench.measure(args.build, "container", args.sweep_runs, args.steps, "TwoWheeled", folder)
-            rows["sweep"].append(m.rate)
-            lost += ["sweep"] * (m.retries + m.failed)
+            measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost)
             rows["bm"].append(bound(args.build, args.robots, args.many_steps * 0.01, cpu=rows["bm_cpu"]))
             many = Run(args.build, many_path, args.robots, args.many_steps, container=True)
             rows["many_loop"].append(many.loop)
@@ -196,7 +223,8 @@ def main():
                 rows["mw_loop"].append(Run(args.build, one_path, 1, args.steps, True, env=mw).loop / rows["b1"][-1])
                 os.environ["LPZ_INPROC"] = "0"  # the sweep's processes inherit it
                 try:
-                    m = sweep_bench.measure(args.build, "container", args.sweep_runs, args.steps, "TwoWheeled", folder)
+                    m = sweep_bench.measure(args.build, "worker", args.sweep_runs, args.steps, "TwoWheeled", folder,
+                                            jobs=0)
                 finally:
                     del os.environ["LPZ_INPROC"]
                 rows["mw_sweep"].append(m.rate / rows["b2"][-1])
@@ -205,24 +233,50 @@ def main():
             lost += ["many"] if many.missing else []
     finally:
         shutil.rmtree(folder, ignore_errors=True)
+    rows["b2w"] = b2_whole["rate"]
+    rows["sweep_w"] = rows["sweep"]  # the same figures, against the whole-run bound
+    rows["sweep_container_w"] = rows["sweep_container"]
     med = {k: median(v) if v else 0.0 for k, v in rows.items()}
-    ratio = {k: median([a / b for a, b in zip(rows[k], rows[base])])
-             for k, base in (("loop", "b1"), ("whole", "b1"), ("sep_loop", "b1"), ("sep_whole", "b1"),
-                             ("sweep", "b2"), ("many_loop", "bm"), ("many_whole", "bm"))}
+    pairs = [("sweep", "b2"), ("sweep_w", "b2w"), ("sweep_container", "b2"), ("sweep_container_w", "b2w")]
+    if not args.sweep_only:
+        pairs += [("loop", "b1"), ("whole", "b1"), ("sep_loop", "b1"), ("sep_whole", "b1"), ("many_loop", "bm"),
+                  ("many_whole", "bm")]
+    ratio = {k: median([a / b for a, b in zip(rows[k], rows[base])]) for k, base in pairs}
     print(f"\nrobot-seconds per wall second (one robot: the real-time factor); ratio = median of the per-repeat "
           f"ratios to the bound measured beside it")
-    print(f"{'case':<52} {'bound':>8} {'measured':>9} {'ratio':>7}")
-    lines = [
+    sweep_lines = [
+        (f"sweep of {args.sweep_runs} runs, worker mode ({jobs.get('worker')} workers), whole sweep / 2 cores' loop "
+         f"bound", "b2", "sweep"),
+        (f"sweep of {args.sweep_runs} runs, worker mode, whole sweep / 2 cores' whole-run bound", "b2w", "sweep_w"),
+        (f"sweep of {args.sweep_runs} runs, container mode ({jobs.get('container')} at once), whole sweep / loop "
+         f"bound", "b2", "sweep_container"),
+        (f"sweep of {args.sweep_runs} runs, container mode, whole sweep / whole-run bound", "b2w",
+         "sweep_container_w"),
+    ]
+    lines = [] if args.sweep_only else [
         (f"one run, one process, stepping loop ({args.steps} steps)", "b1", "loop"),
         ("one run, one process, launch to exit", "b1", "whole"),
         ("one run, separate processes, stepping loop", "b1", "sep_loop"),
         ("one run, separate processes, launch to exit", "b1", "sep_whole"),
-        (f"sweep of {args.sweep_runs} runs, container, whole sweep (2 cores' bound)", "b2", "sweep"),
-        (f"{args.robots} robots, one process, stepping loop ({args.many_steps} steps)", "bm", "many_loop"),
-        (f"{args.robots} robots, one process, launch to exit", "bm", "many_whole"),
     ]
+    lines += sweep_lines
+    if not args.sweep_only:
+        lines += [
+            (f"{args.robots} robots, one process, stepping loop ({args.many_steps} steps)", "bm", "many_loop"),
+            (f"{args.robots} robots, one process, launch to exit", "bm", "many_whole"),
+        ]
+    width = max(len(name) for name, _, _ in lines)
+    print(f"{'case':<{width}} {'bound':>8} {'measured':>9} {'ratio':>7}")
     for name, base, key in lines:
-        print(f"{name:<52} {med[base]:8.1f} {med[key]:9.1f} {100 * ratio[key]:6.0f}%")
+        print(f"{name:<{width}} {med[base]:8.1f} {med[key]:9.1f} {100 * ratio[key]:6.0f}%")
+    # The whole-run bound's CPU per run against the sweep's (its processes and the sweep tool): what the two
+    # cores must compute per run, which depends far less on the load than wall-clock rates.
+    print(f"CPU per run of the sweep (median): whole-run bound {1e3 * median(b2_whole['cpu']):.0f} ms; worker mode "
+          f"{1e3 * med['sweep_cpu']:.0f} ms, container mode {1e3 * med['sweep_container_cpu']:.0f} ms (its processes "
+          f"and the sweep tool)")
+    if args.sweep_only:
+        print(f"load average {os.getloadavg()[0]:.1f} at the end")
+        return 1 if lost else 0
     if args.middleware_too:
         print(f"with LPZ_INPROC=0 (ratios to the same bounds): one run's loop {100 * med['mw_loop']:.0f}%, sweep "
               f"{100 * med['mw_sweep']:.0f}%, {args.robots} robots' loop {100 * med['mw_many_loop']:.0f}%")

@@ -11,6 +11,7 @@ recorded (start-up, discovery, recording and metrics included: what a sweep pays
 
 import os
 import re
+import resource
 import shutil
 import sys
 import tempfile
@@ -47,23 +48,37 @@ def bench_sweep_file(folder, robot, steps, runs):
     return path
 
 
-def measure(build_dir, mode, runs, steps, robot, folder):
+def measure(build_dir, mode, runs, steps, robot, folder, jobs=None):
+    """`jobs`: runs at the same time (default: all `runs`; 0: the sweep tool's default for the mode).
+    The Measurement's `cpu`: CPU seconds of the sweep's processes and this one, per run."""
     sweep = spec.load(bench_sweep_file(folder, robot, steps, runs))
     out = tempfile.mkdtemp(prefix=f"{mode}{runs}_", dir=folder)  # fresh: a finished sweep would only resume
-    sched = scheduler.Scheduler(sweep, out, build_dir, jobs=runs, mode=mode, stream=open(os.devnull, "w"))
+    sched = scheduler.Scheduler(sweep, out, build_dir, jobs=runs if jobs is None else jobs or None, mode=mode,
+                                stream=open(os.devnull, "w"))
     sched.batch_size = runs
+    cpu0 = cpu_seconds()
     start = time.time()
     records = sched.run()
     wall = time.time() - start
+    cpu = (cpu_seconds() - cpu0) / runs
     ok = [r for r in sched.runs if records[r.run_id]["status"] == "ok"]
     retries = sum(sched.attempts.values()) - len(sched.attempts)  # runs again after lost frames
     failed = len(sched.runs) - len(ok)
-    return Measurement(len(ok) * steps * 0.01 / wall, wall, loop_rate(out, ok, mode, steps), retries, failed)
+    m = Measurement(len(ok) * steps * 0.01 / wall, wall, loop_rate(out, ok, mode, steps), retries, failed)
+    m.cpu, m.jobs = cpu, sched.jobs
+    return m
+
+
+def cpu_seconds():
+    """CPU time of this process and of its children that ended (the sweep's processes)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 class Measurement:
     def __init__(self, rate, wall, loop, retries, failed):
         self.rate, self.wall, self.loop, self.retries, self.failed = rate, wall, loop, retries, failed
+        self.cpu, self.jobs = 0.0, 0
 
     def cell(self):
         return (f"{self.rate:7.1f} ({self.wall:4.1f} s) {self.loop:6.1f} {self.retries:3d}"

@@ -8,6 +8,8 @@
 //
 //   lpz_compute_bound [--seconds 20]                      the table
 //   lpz_compute_bound --kind TwoWheeled --robots 50 --seconds 10   one case, one line key=value
+//   lpz_compute_bound --kind TwoWheeled --seconds 30 --runs 4      that case 4 times, one after another: also the
+//                     whole-run rate, with building the world and opening and closing the recording per run
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -17,6 +19,7 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +51,7 @@ struct Result {
   int robots = 1;
   double wall = 0, cpu = 0;
   double physics = 0, controller = 0, recording = 0;  // [s] wall, per phase
+  double whole_wall = 0, whole_cpu = 0;               // [s] the whole run: world built to recording closed
   uint64_t values = 0;                                // recorded values
   double rtf() const { return sim_seconds / wall; }
   double robot_seconds_per_s() const { return sim_seconds * robots / wall; }
@@ -55,6 +59,8 @@ struct Result {
 
 // `robots` robots of one kind in one world, each with its own Sox, recorded like the logger does.
 Result run_case(const std::string& robot, int robots, double seconds, const std::string& db_path) {
+  const auto whole_start = Clock::now();
+  const double whole_cpu_start = cpu_seconds();
   std::string yaml = "robots:\n";
   for (int i = 0; i < robots; ++i)
     yaml += "  - {id: r" + std::to_string(i) + ", " + robot + ", position: [" + std::to_string(3.0 * (i % 8)) + ", " +
@@ -62,7 +68,9 @@ Result run_case(const std::string& robot, int robots, double seconds, const std:
   auto worlds = lpz::sim::build_worlds(lpz::config::Node::parse(yaml, "bench"), 1);
   auto& world = *worlds.front();
   std::filesystem::remove(db_path);
-  auto store = lpz::log::Store::open(db_path);
+  std::optional<lpz::log::Store> open_store;
+  open_store.emplace(lpz::log::Store::open(db_path));
+  auto& store = *open_store;
   lpz::log::RunMetadata meta;
   meta.name = "compute_bound";
   const int64_t run = store.begin_run(meta);
@@ -147,6 +155,9 @@ Result run_case(const std::string& robot, int robots, double seconds, const std:
   r.wall = since(start);
   r.cpu = cpu_seconds() - cpu_start;
   store.end_run(run, "", "{}");
+  open_store.reset();  // closed: its last checkpoint, as a logger's end
+  r.whole_wall = since(whole_start);
+  r.whole_cpu = cpu_seconds() - whole_cpu_start;
   std::filesystem::remove(db_path);
   std::filesystem::remove(db_path + "-wal");
   std::filesystem::remove(db_path + "-shm");
@@ -166,15 +177,34 @@ int main(int argc, char** argv) {
   app.add_option("--kind", kind, "one case: this robot kind (with its options, e.g. 'PlanarSnake, segments: 16')");
   app.add_option("--robots", robots, "with --kind: this many robots in one world")->check(CLI::PositiveNumber);
   app.add_option("--db", db, "the recording's temporary database (removed at the end)");
+  int runs = 1;
+  app.add_option("--runs", runs, "with --kind: this many runs one after another (sums; whole_* per run included "
+                                 "building the world and opening and closing the recording)")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   if (!kind.empty()) {
-    const Result r = run_case("kind: " + kind, robots, seconds, db);
-    std::printf("kind=%s robots=%d sim_seconds=%.2f wall=%.4f cpu=%.4f rtf=%.1f robot_seconds_per_s=%.1f "
-                "physics_us=%.2f controller_us=%.2f recording_us=%.2f values_per_s=%.0f\n",
-                kind.c_str(), robots, r.sim_seconds, r.wall, r.cpu, r.rtf(), r.robot_seconds_per_s(),
+    Result r;
+    for (int i = 0; i < runs; ++i) {
+      const Result one = run_case("kind: " + kind, robots, seconds, db);
+      r.robots = one.robots;
+      r.sim_seconds += one.sim_seconds;
+      r.wall += one.wall;
+      r.cpu += one.cpu;
+      r.physics += one.physics;
+      r.controller += one.controller;
+      r.recording += one.recording;
+      r.values += one.values;
+      r.whole_wall += one.whole_wall;
+      r.whole_cpu += one.whole_cpu;
+    }
+    std::printf("kind=%s robots=%d runs=%d sim_seconds=%.2f wall=%.4f cpu=%.4f rtf=%.1f robot_seconds_per_s=%.1f "
+                "physics_us=%.2f controller_us=%.2f recording_us=%.2f values_per_s=%.0f whole_wall=%.4f "
+                "whole_cpu=%.4f whole_robot_seconds_per_s=%.1f\n",
+                kind.c_str(), robots, runs, r.sim_seconds, r.wall, r.cpu, r.rtf(), r.robot_seconds_per_s(),
                 1e6 * r.physics / (r.sim_seconds * 100), 1e6 * r.controller / (r.sim_seconds * 100),
-                1e6 * r.recording / (r.sim_seconds * 100), static_cast<double>(r.values) / r.wall);
+                1e6 * r.recording / (r.sim_seconds * 100), static_cast<double>(r.values) / r.wall, r.whole_wall,
+                r.whole_cpu, r.sim_seconds * r.robots / r.whole_wall);
     return 0;
   }
   std::printf("lpz_compute_bound: physics + Sox + recording (sensors, motors, internals, pose every step) in one\n"
