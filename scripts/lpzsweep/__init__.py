@@ -14,7 +14,7 @@ Modules:
   results    per-run status files, results.csv, merging shards
   scheduler  the sweep: what to run, in parallel, with progress and resume
   summary    the summary plot
-  bench      simulated seconds per wall second: container, separate and batch mode
+  bench      simulated seconds per wall second: worker, container, separate and batch mode
   slurm      the Slurm backend: the sweep as a job array, status, cancel, the task's body
   slurmspec  the sweep file's slurm: section (resources per task) and its command-line overrides
   minicluster  a one-node Slurm in a folder, for the tests and bench-slurm

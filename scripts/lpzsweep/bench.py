@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
-"""Benchmark of the ways to run a sweep: N runs at the same time as N
-processes (container: a sim_server hosting its agents and logger), as N
-separate process sets, or as one batch (one sim_server with N worlds, N agents,
-one logger). Figure: total simulated seconds per wall second, i.e. N runs x
+"""Benchmark of the ways to run a sweep of N runs: in sim_server workers
+(worker: as many as the sweep tool starts by default, 2 per core, run after
+run), N at the same time as N processes (container: a sim_server hosting its
+agents and logger), as N separate process sets, or as one batch (one sim_server
+with N worlds, N agents, one logger). Figure: total simulated seconds per wall second, i.e. N runs x
 steps x step size / the wall time from the first process start to the last run
 recorded (start-up, discovery, recording and metrics included: what a sweep pays).
 
@@ -131,7 +132,8 @@ def main(args):
             measured = {mode: [] for mode in args.modes}
             for _ in range(args.repeat):  # the modes alternate, so that a change in load hits all alike
                 for mode in measured:
-                    measured[mode].append(measure(args.build, mode, runs, args.steps, args.robot, folder))
+                    measured[mode].append(measure(args.build, mode, runs, args.steps, args.robot, folder,
+                                                  jobs=0 if mode == "worker" else None))
             print(f"{runs:>5} " + " ".join(f"{mean(measured[mode]).cell():<36}" for mode in args.modes), flush=True)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
