@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The compute bound of a run: physics + controller + recording in a plain
 // loop, without DDS, threads or processes; what a lockstep run could reach if
-// distribution cost nothing. Per robot kind (one robot, Sox, internals and
-// pose recorded every step, as the processes do), and N TwoWheeled robots in
+// distribution cost nothing. Per robot kind (one robot, Sox, internals, pose
+// and body poses recorded every step, as the processes do), and N TwoWheeled robots in
 // one world. Wall and CPU time of this thread; the recording goes to a
 // temporary SQLite file through the logger's Store (its batching and commits).
 //
@@ -78,8 +78,8 @@ Result run_case(const std::string& robot, int robots, double seconds, const std:
   struct Agent {
     std::unique_ptr<lpz::ctrl::AgentCore> core;
     Eigen::VectorXd x, y, internals;
-    std::vector<double> xv, yv, pose;
-    int64_t sensors = 0, motors = 0, internals_source = 0, pose_source = 0;
+    std::vector<double> xv, yv, pose, bodies;
+    int64_t sensors = 0, motors = 0, internals_source = 0, pose_source = 0, bodies_source = -1;
   };
   const std::vector<std::string> pose_names{"px", "py", "pz", "qx", "qy", "qz", "qw",
                                             "vx", "vy", "vz", "wx", "wy", "wz"};
@@ -98,6 +98,13 @@ Result run_case(const std::string& robot, int robots, double seconds, const std:
     a.motors = store.add_source(run, "motors", info.id, info.motor_names, {1, info.id});
     a.internals_source = store.add_source(run, "internals", "a" + std::to_string(i), a.core->internal_names(), {1, info.id});
     a.pose_source = store.add_source(run, "pose", info.id, pose_names, {0, info.id});
+    // Its bodies' poses, as the logger records them from the server's BodyPoses (robots with bodies).
+    world.robot_body_poses(static_cast<std::size_t>(i), a.bodies);
+    if (!a.bodies.empty()) {
+      std::vector<std::string> names;
+      for (std::size_t j = 0; j < a.bodies.size(); ++j) names.push_back("b" + std::to_string(j));
+      a.bodies_source = store.add_source(run, "bodies", info.id, names, {0, info.id});
+    }
   }
 
   Result r;
@@ -137,6 +144,11 @@ Result run_case(const std::string& robot, int robots, double seconds, const std:
       store.append(a.internals_source, k, time, a.internals.data(), static_cast<std::size_t>(a.internals.size()));
       store.append(a.pose_source, k, time, a.pose);
       r.values += a.xv.size() + static_cast<uint64_t>(a.y.size() + a.internals.size()) + a.pose.size();
+      if (a.bodies_source >= 0) {
+        world.robot_body_poses(static_cast<std::size_t>(i), a.bodies);
+        store.append(a.bodies_source, k, time, a.bodies);
+        r.values += a.bodies.size();
+      }
     }
     if (t - last_flush > std::chrono::milliseconds(250)) {  // as the logger does
       store.flush();
@@ -207,8 +219,8 @@ int main(int argc, char** argv) {
                 r.whole_cpu, r.sim_seconds * r.robots / r.whole_wall);
     return 0;
   }
-  std::printf("lpz_compute_bound: physics + Sox + recording (sensors, motors, internals, pose every step) in one\n"
-              "loop, no DDS; step 0.01 s, %.0f simulated s per case; wall-clock RTF (CPU RTF of this thread)\n\n",
+  std::printf("lpz_compute_bound: physics + Sox + recording (sensors, motors, internals, pose, body poses every step)\n"
+              "in one loop, no DDS; step 0.01 s, %.0f simulated s per case; wall-clock RTF (CPU RTF of this thread)\n\n",
               seconds);
   std::printf("%-26s %9s %9s %10s %10s %10s %12s\n", "robot", "RTF", "(cpu)", "physics", "controller", "recording",
               "values/s");
