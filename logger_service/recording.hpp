@@ -37,6 +37,8 @@ class Recording {
   // summary on stdout. Returns the exit code: 0, 5 when frames were missing,
   // 6 when the store failed (what was committed before is kept).
   int run(const std::atomic<bool>& stop);
+  // False when the database could not be opened: run() then only says why.
+  bool can_record() const { return store_.has_value(); }
   // The components of the plan's config.local_nodes have ended (LoggerConfig::local_nodes).
   void local_nodes_ended() {
     if (service_) service_->local_nodes_ended();

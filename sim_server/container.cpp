@@ -46,6 +46,9 @@ Container::Container(dds::Participant& participant, const Experiment& exp, Serve
 Container::~Container() = default;
 
 int Container::run(const std::atomic<bool>& stop) {
+  // Nothing of the run could be recorded: it does not start (the server would wait its start_timeout
+  // for this logger). The logger tells the experiment why and exits storage_failed.
+  if (recording_ && !recording_->can_record()) return recording_->run(stop_components_);
   int logger_code = 0;
   std::thread logger;
   if (recording_)

@@ -39,7 +39,8 @@ class Container {
   // its last step, and everything finishes cleanly; a second signal ends the
   // process at once (lpz/process.hpp).
   // Returns the process's exit code: the server's failure (3) first, then a
-  // failed agent (3), then the logger's (5: frames missing), else 0.
+  // failed agent (3), then the logger's (5: frames missing), else 0; 6 at
+  // once when the logger cannot open its database (the run does not start).
   int run(const std::atomic<bool>& stop);
 
  private:

@@ -143,7 +143,7 @@ class Failures(WorkerTest):
         cfg["sim"]["stepsize"] = 0.01  # no such key
         with open(os.path.join(bad_key, "config.yaml"), "w") as f:
             yaml.safe_dump(cfg, f, sort_keys=False)
-        no_store = self.run_file("no_store", 1, 0.1, start_timeout=2)  # without its logger the run cannot start
+        no_store = self.run_file("no_store", 1, 0.1)
         os.makedirs(os.path.join(no_store, "run.sqlite"))  # a folder where the database should be
         good = self.run_file("good", 1, 0.1, steps=300)
 
@@ -154,9 +154,10 @@ class Failures(WorkerTest):
         self.assertRegex(self.log(bad_key), r"config\.yaml:\d+.*sim\.stepsize")
         self.request(proc, no_store, "no_store")
         a = self.answer(proc)
-        self.assertEqual(a["id"], "no_store")
-        self.assertNotEqual(a["code"], 0)
-        self.assertIn("run.sqlite", self.log(no_store))
+        self.assertEqual((a["id"], a["code"]), ("no_store", 6), "the store failed")
+        self.assertLess(a["seconds"], 10, "not the server's start_timeout (30 s)")
+        self.assertIn("cannot record into run.sqlite", self.log(no_store))
+        self.assertNotIn("running in lockstep", self.log(no_store))
         proc.stdin.write("not a request\n")
         proc.stdin.flush()
         a = self.answer(proc)
