@@ -5,6 +5,7 @@ going, each unit in its own DDS domain, and writes each run's status and the
 results table as runs finish."""
 
 import os
+import select
 import shutil
 import sys
 import time
@@ -13,7 +14,9 @@ from collections import deque
 from . import build, domains, launch, metrics, recording, results, spec
 
 POLL = 0.05  # [s]
-CONTAINER_JOBS_PER_CORE = 4  # default jobs in container mode
+# Default jobs per core: a run in one process mostly waits while it starts and ends (process start,
+# the recording's commits and syncs), so more runs than cores keep the cores busy (docs/sweeps.md).
+JOBS_PER_CORE = {"container": 4, "worker": 2}
 
 
 class Unit:
@@ -21,7 +24,7 @@ class Unit:
 
     def __init__(self, runs, batched):
         self.runs, self.batched = runs, batched
-        self.procs = self.domain = self.work_dir = self.renames = None
+        self.procs = self.domain = self.work_dir = self.renames = self.worker = None
 
 
 class Progress:
@@ -68,10 +71,8 @@ class Scheduler:
         self.exe = launch.binaries(build_dir)
         self.mode = mode or sweep.mode
         self.jobs = jobs or sweep.jobs
-        if not jobs and not sweep.jobs_given and self.mode == "container":
-            # A run in one process mostly waits while it starts and ends (process start, the
-            # recording's commits): more runs than cores keep the cores busy (docs/sweeps.md).
-            self.jobs = CONTAINER_JOBS_PER_CORE * (os.cpu_count() or 1)
+        if not jobs and not sweep.jobs_given and self.mode in JOBS_PER_CORE:
+            self.jobs = JOBS_PER_CORE[self.mode] * (os.cpu_count() or 1)
         self.batch_size = sweep.batch_size if jobs is None else min(sweep.batch_size, jobs)
         self.vendor = vendor
         self.runs = list(runs) if runs is not None else spec.shard(sweep.runs, shard) if shard else list(sweep.runs)
@@ -83,6 +84,8 @@ class Scheduler:
         self.failed_before = []
         self.attempts = {}     # run id -> attempts in this session
         self.metric_columns = metrics.columns(sweep.metrics)
+        self.workers = []  # worker mode: the sim_server workers, each with its domain
+        self.idle = []     # those without a run
 
     def run_dir(self, run):
         return os.path.join(self.out_dir, run.run_id)
@@ -147,18 +150,32 @@ class Scheduler:
             while queue or running:
                 while queue and self._room_for(queue[0], running) and self._start(queue[0]):
                     running.append(queue.popleft())
+                ended = []
                 for unit in list(running):
                     outcome = unit.procs.poll()
                     if outcome is not None:
                         running.remove(unit)
-                        queue.extendleft(reversed(self._finish(unit, outcome, progress)))
+                        self._worker_free(unit.worker)
+                        ended.append((unit, outcome))
+                # The freed workers get their next runs before the ended runs' metrics are computed.
+                while ended and queue and self._room_for(queue[0], running) and self._start(queue[0]):
+                    running.append(queue.popleft())
+                for unit, outcome in ended:
+                    queue.extendleft(reversed(self._finish(unit, outcome, progress)))
                 waiting = sum(len(u.runs) for u in queue)
                 progress.show(*self._counts(), sum(len(u.runs) for u in running), waiting)
-                time.sleep(POLL)
+                if not ended:
+                    wait_for_news(running, POLL)
         finally:
             for unit in running:  # interrupted: those runs stay unfinished, resume reruns them
                 unit.procs.kill()
-                unit.domain.release()
+                if unit.domain:
+                    unit.domain.release()
+            for worker in self.workers:  # their input ends: idle ones exit (killed ones are gone)
+                worker.close()
+                if worker.exited() == 0:
+                    os.remove(worker.log_path)
+            self.workers, self.idle = [], []
         progress.show(*self._counts(), 0, 0, force=True)
         self.write_table()
         try:
@@ -175,7 +192,43 @@ class Scheduler:
         failed = sum(1 for r in self.records.values() if r["status"] != "ok")
         return len(self.records) - failed, failed
 
+    def _worker(self):
+        """An idle worker (a new one while fewer than jobs run), or None when no domain is free."""
+        if self.idle:
+            return self.idle.pop()
+        domain = domains.acquire()
+        if domain is None:
+            return None
+        os.makedirs(self.scratch, exist_ok=True)
+        log = os.path.join(self.scratch, f"worker{len(self.workers) + 1}_{os.getpid()}.log")
+        worker = launch.Worker(self.exe, domain, log, self.vendor)
+        self.workers.append(worker)
+        return worker
+
+    def _worker_free(self, worker):
+        """After its run: idle again, or gone (killed at a timeout, crashed)."""
+        if worker is None:
+            return
+        if worker.exited() is None:
+            self.idle.append(worker)
+        else:
+            self.workers.remove(worker)
+            worker.kill()
+            worker.domain.release()
+
     def _start(self, unit):
+        if self.mode == "worker" and not unit.batched:
+            config = build.run_config(unit.runs[0], self.sweep.base_dir)
+            if config.get("agents"):  # (a worker hosts all agents of each run: a file without them runs alone)
+                unit.worker = self._worker()
+                if unit.worker is None:
+                    return False
+                unit.work_dir = self.run_dir(unit.runs[0])
+                config_file = os.path.join(unit.work_dir, "config.yaml")
+                build.write(config, config_file)
+                unit.procs = launch.WorkerRun(unit.worker, unit.runs[0].run_id, config_file, unit.work_dir,
+                                              self.sweep.timeout)
+                return True
         unit.domain = domains.acquire()
         if unit.domain is None:
             return False  # every domain id is taken: wait for a unit to end
@@ -194,12 +247,13 @@ class Scheduler:
         agent_ids = [a["id"] for a in config.get("agents") or []]
         unit.procs = launch.ProcessSet(self.exe, config_file, agent_ids, unit.work_dir, unit.domain,
                                        self.sweep.timeout, self.vendor, one_agent_process=unit.batched,
-                                       container=self.mode == "container")
+                                       container=self.mode in ("container", "worker"))
         return True
 
     def _finish(self, unit, outcome, progress):
         """Records the unit's runs; returns units to run again (the runs of a failed batch, alone)."""
-        unit.domain.release()
+        if unit.domain:
+            unit.domain.release()
         if unit.batched and not outcome.ok and lost_frames_only(outcome) and self._may_retry(unit.runs):
             self.note(f"batch {unit.runs[0].run_id} (+{len(unit.runs) - 1}): {outcome.failures[0][1]}; trying again")
             self._clean(unit.work_dir, keep=False)
@@ -288,9 +342,18 @@ class Scheduler:
         results.write_table(self.table, records, list(self.sweep.grid), self.metric_columns)
 
 
+def wait_for_news(running, timeout):
+    """Sleeps up to `timeout`, less when a worker answers (process sets are polled)."""
+    answers = [u.procs.worker.proc.stdout for u in running if isinstance(u.procs, launch.WorkerRun)]
+    if answers and len(answers) == len(running):
+        select.select(answers, [], [], timeout)
+    else:
+        time.sleep(timeout)
+
+
 def lost_frames_only(outcome):
     """Only the logger failed, and because frames were missing: worth another attempt."""
-    # A sim_server exits 5 only when it hosts the logger (container mode).
+    # A sim_server exits 5 only when it hosts the logger (container and worker mode).
     return all(name in ("logger_service", "sim_server") and launch.LOGGER_LOST_FRAMES in message
                for name, message in outcome.failures)
 
