@@ -91,7 +91,8 @@ int Recording::run(const std::atomic<bool>& stop) {
   const auto summary = service_->run(stop);
   const std::string json = "{\"frames\": " + std::to_string(summary.frames) +
                            ", \"missing\": " + std::to_string(summary.missing) +
-                           ", \"died_with_driver\": " + std::to_string(summary.died_with_driver) + "}";
+                           ", \"died_with_driver\": " + std::to_string(summary.died_with_driver) +
+                           ", \"not_held\": " + std::to_string(summary.not_held) + "}";
   if (!summary.storage_error.empty()) {
     std::cerr << "logger_service: recording into " << plan_.db_path << " stopped after " << summary.frames
               << " frames: " << summary.storage_error << "; what was committed before is kept (lpz_log check --db "
@@ -108,6 +109,9 @@ int Recording::run(const std::atomic<bool>& stop) {
     spdlog::warn("{} frames died with the agents that drove (from an agent's last recorded frame until its "
                  "death was noticed; an answer may have reached the server only): not a loss of the recording, "
                  "see above", summary.died_with_driver);
+  if (summary.not_held > 0)
+    spdlog::warn("{} frames were not kept for this logger by its servers (they went on without it: given up "
+                 "after sim.logger_timeout, or a joining not confirmed): named, see above", summary.not_held);
   spdlog::info("run {} recorded: {} frames, none missing, in {}", run_id_, summary.frames, plan_.db_path);
   return 0;
 }

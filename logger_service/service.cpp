@@ -11,12 +11,13 @@
 namespace lpz::logger {
 
 using namespace std::chrono_literals;
-using Clock = std::chrono::steady_clock;
 
 
 // One recorded stream of frames (a robot's sensors or motors, an agent's internals).
 struct LoggerService::Stream {
   std::string kind, name, robot;
+  std::string topic, sim;  // its reader's topic; the server (a world's bodies, which belong to no robot)
+  bool opened = false;     // its reader made (once the robot's server keeps its frames for us: Hold)
   int64_t source = 0;
   uint32_t interval = 1;
   dds::Reader<SensorFrame> sensors;
@@ -69,6 +70,7 @@ LoggerService::LoggerService(dds::Participant& participant, log::Store& store, i
 LoggerService::~LoggerService() = default;
 
 void LoggerService::add_stream(std::unique_ptr<Stream> s) {
+  ++unopened_;
   streams_named_[s->name].push_back(s.get());
   streams_.push_back(std::move(s));
 }
@@ -92,6 +94,9 @@ bool LoggerService::discover() {
       // before its writers' history reaches us, so that nothing falls out of that history meanwhile.
       progress_writer_.write(RecordProgress{config_.id, d.robot_id, 0, d.incarnation, incarnation_, true});
       progress_.erase(d.robot_id);
+      Hold& hold = holds_[d.robot_id];
+      hold.incarnation = d.incarnation;
+      if (!hold.cleared) hold.joining_since = Clock::now();  // the server's confirmation is due from now
     }
     std::vector<log::DriveSpan> added;
     spans = log::merge_drive_spans(spans, log::spans_of_status(d), &added);
@@ -122,20 +127,20 @@ bool LoggerService::discover() {
     sensors->kind = "sensors";
     sensors->name = sensors->robot = d.robot_id;
     sensors->source = store_.add_source(run_, "sensors", d.robot_id, d.sensor_names, {1, d.robot_id});
-    sensors->sensors = participant_.create_reader<SensorFrame>(topic::sensors(d.robot_id), qos::frame_reader(), signal_);
+    sensors->topic = topic::sensors(d.robot_id);
     sensors->control_period = d.step_size * d.control_interval;
     auto motors = std::make_unique<Stream>();
     motors->kind = "motors";
     motors->name = motors->robot = d.robot_id;
     motors->source = store_.add_source(run_, "motors", d.robot_id, d.motor_names, {1, d.robot_id});
-    motors->motors = participant_.create_reader<MotorFrame>(topic::motors(d.robot_id), qos::frame_reader(), signal_);
+    motors->topic = topic::motors(d.robot_id);
     motors->sensor_stream = sensors.get();
     // Poses come only from robots with a body: the source is added with the first pose.
     auto pose = std::make_unique<Stream>();
     pose->kind = "pose";
     pose->name = pose->robot = d.robot_id;
     pose->source = -1;
-    pose->pose = participant_.create_reader<RobotPose>(topic::pose(d.robot_id), qos::frame_reader(), signal_);
+    pose->topic = topic::pose(d.robot_id);
     add_stream(std::move(pose));
     spdlog::info("recording robot {} ({}, {} sensors, {} motors) of {}", d.robot_id, d.kind, d.sensor_names.size(),
                  d.motor_names.size(), d.sim_id);
@@ -153,8 +158,7 @@ bool LoggerService::discover() {
     s->robot = d.robot_id;
     s->interval = d.interval;
     s->source = store_.add_source(run_, "internals", d.agent_id, d.names, {d.interval, d.robot_id});
-    s->internals =
-        participant_.create_reader<InternalsFrame>(topic::internals(d.agent_id), qos::frame_reader(), signal_);
+    s->topic = topic::internals(d.agent_id);
     spdlog::info("recording {} internals of agent {} ({} on {})", d.names.size(), d.agent_id, d.controller,
                  d.robot_id);
     add_stream(std::move(s));
@@ -164,6 +168,7 @@ bool LoggerService::discover() {
       const auto before = sim_state_.find(n.node_id);
       news = news || before == sim_state_.end() || before->second != n.state;
       note_sim(n);
+      note_joinings(n);
     }
   return discover_scene() || news;
 }
@@ -176,7 +181,8 @@ bool LoggerService::discover_scene() {
     news = true;
     store_.add_robot_geometry(run_, g);
     if (!robot_geometry_.count(g.robot_id) && g.body_count > 0)
-      add_bodies_stream(log::kBodiesKind, g.robot_id, g.robot_id, topic::bodies(g.robot_id), g.shapes, g.body_count);
+      add_bodies_stream(log::kBodiesKind, g.robot_id, g.robot_id, g.sim_id, topic::bodies(g.robot_id), g.shapes,
+                        g.body_count);
     g.shapes.clear();
     g.rays.clear();
     robot_geometry_[g.robot_id] = std::move(g);
@@ -186,15 +192,16 @@ bool LoggerService::discover_scene() {
     store_.add_world_geometry(run_, g);
     const std::string name = log::world_bodies_name(g.sim_id, g.world);
     if (!world_bodies_.count(name) && g.body_count > 0)
-      add_bodies_stream(log::kWorldBodiesKind, name, "", topic::world_bodies(g.sim_id, g.world), g.shapes, g.body_count);
+      add_bodies_stream(log::kWorldBodiesKind, name, "", g.sim_id, topic::world_bodies(g.sim_id, g.world), g.shapes,
+                        g.body_count);
     world_bodies_[name] = g.body_count;
   }
   return news;
 }
 
 void LoggerService::add_bodies_stream(const std::string& kind, const std::string& name, const std::string& robot,
-                                      const std::string& topic_name, const std::vector<BodyShape>& shapes,
-                                      uint32_t body_count) {
+                                      const std::string& sim, const std::string& topic_name,
+                                      const std::vector<BodyShape>& shapes, uint32_t body_count) {
   auto s = std::make_unique<Stream>();
   s->kind = kind;
   s->name = name;
@@ -205,7 +212,8 @@ void LoggerService::add_bodies_stream(const std::string& kind, const std::string
   options.index_steps = true;
   s->source = store_.add_source(run_, kind, name, log::body_pose_channels(log::body_part_names(shapes, body_count)),
                                 options);
-  s->bodies = participant_.create_reader<BodyPoses>(topic_name, qos::frame_reader(), signal_);
+  s->topic = topic_name;
+  s->sim = sim;
   spdlog::info("recording the poses of {} bodies of {}", body_count, name);
   add_stream(std::move(s));
 }
@@ -220,7 +228,9 @@ bool LoggerService::scene_ready(const std::string& robot) {
   if (!world_bodies_.count(world)) return false;
   for (const auto& name : {robot, world})
     for (const Stream* s : streams_named(name))
-      if (s->bodies && s->bodies.matched_writers() == 0) return false;
+      if ((s->kind == log::kBodiesKind || s->kind == log::kWorldBodiesKind) &&
+          (!s->bodies || s->bodies.matched_writers() == 0))
+        return false;
   return true;
 }
 
@@ -233,6 +243,111 @@ void LoggerService::note_sim(const NodeStatus& s) {
   }
 }
 
+// A server's NodeStatus lists the joinings it has taken (and waits for): ours are confirmed.
+void LoggerService::note_joinings(const NodeStatus& n) {
+  auto& robots = confirmed_[n.node_id];
+  robots.clear();
+  for (std::size_t i = 0; i < n.joined_robots.size() && i < n.joined_loggers.size(); ++i)
+    if (n.joined_loggers[i] == incarnation_) robots.push_back(n.joined_robots[i]);
+  for (const auto& robot : robots) {
+    Hold& h = holds_[robot];
+    if (!h.cleared || !h.unconfirmed) continue;
+    h.unconfirmed = false;  // confirmed after all: kept for us from about its current step
+    mark_hold(robot, h.incarnation, n.step, true, n.node_id + " confirmed the joining late");
+  }
+}
+
+// A late joiner's reader receives the writers' history at once, so the server must already wait for us
+// then, or the oldest frames fall out of the history before they are sent. So a robot's readers are made
+// at once if its server does not wait for loggers (free-running) or has not started (it waits for us from
+// step 0 once we say we are ready); else once the server confirmed our joining (RecordProgress `joining`,
+// sent when its DriveStatus told us of its start), or after join_timeout without (a server gone, stopped
+// or busy): then what we lack of a running one is named as not held. (A stopped server's state may be
+// that of a start before the one now running: it is not taken as a reason to make the readers at once.)
+void LoggerService::clear_robots() {
+  const auto now = Clock::now();
+  for (const auto& [robot, sim] : robot_sim_) {
+    Hold& h = holds_[robot];
+    if (h.cleared) continue;
+    if (!h.joining_since) h.joining_since = now;  // since we know the robot
+    const auto state = sim_state_.find(sim);
+    const bool known = state != sim_state_.end();
+    const bool runs = known && (state->second == NodeState::running || state->second == NodeState::paused);
+    const auto& confirmed = confirmed_[sim];
+    if (!lockstep_[robot] || (known && state->second == NodeState::starting) ||
+        std::find(confirmed.begin(), confirmed.end(), robot) != confirmed.end()) {
+      h.cleared = true;
+    } else if (now - *h.joining_since > config_.join_timeout) {
+      h.cleared = h.unconfirmed = true;
+      spdlog::warn("{} has not confirmed our joining for robot {} in {} ms; recording it anyway (frames that fall "
+                   "out of its writers' history meanwhile are named as not held)",
+                   sim, robot, config_.join_timeout.count());
+      if (runs && h.incarnation != 0) mark_hold(robot, h.incarnation, 0, false, sim + " did not confirm the joining");
+    }
+  }
+}
+
+bool LoggerService::cleared(const Stream& s) const {
+  // An agent's internals go with the robot it drives; one not driving yet has nothing held back.
+  if (s.kind == "internals" && s.robot.empty()) return true;
+  if (!s.robot.empty()) {
+    const auto h = holds_.find(s.robot);
+    return h != holds_.end() && h->second.cleared;
+  }
+  for (const auto& [robot, sim] : robot_sim_) {  // a world's bodies: with any robot of its server
+    const auto h = holds_.find(robot);
+    if (sim == s.sim && h != holds_.end() && h->second.cleared) return true;
+  }
+  return false;
+}
+
+void LoggerService::open_streams() {
+  if (unopened_ == 0) return;
+  for (auto& s : streams_)
+    if (!s->opened && cleared(*s)) open_reader(*s);
+}
+
+void LoggerService::open_reader(Stream& s) {
+  if (s.kind == "sensors") s.sensors = participant_.create_reader<SensorFrame>(s.topic, qos::frame_reader(), signal_);
+  if (s.kind == "motors") s.motors = participant_.create_reader<MotorFrame>(s.topic, qos::frame_reader(), signal_);
+  if (s.kind == "pose") s.pose = participant_.create_reader<RobotPose>(s.topic, qos::frame_reader(), signal_);
+  if (s.kind == "internals")
+    s.internals = participant_.create_reader<InternalsFrame>(s.topic, qos::frame_reader(), signal_);
+  if (s.kind == log::kBodiesKind || s.kind == log::kWorldBodiesKind)
+    s.bodies = participant_.create_reader<BodyPoses>(s.topic, qos::frame_reader(), signal_);
+  s.opened = true;
+  --unopened_;
+}
+
+// A server that gave us up (`logger_lost` about us: silent for its logger_timeout) no longer keeps our
+// frames from the event's step on, until it waits for us again (`logger_waited_for`). Such an event of a
+// start of the server we do not record from yet is of an earlier start of ours (events are kept for late
+// joiners): not ours.
+void LoggerService::note_hold(const Event& e) {
+  const bool lost = e.kind == "logger_lost", again = e.kind == "logger_waited_for";
+  if ((!lost && !again) || e.about != config_.id) return;
+  for (const auto& [robot, sim] : robot_sim_) {
+    if (sim != e.source_id) continue;
+    const auto seen = robot_incarnations_.find(robot);
+    const Hold& h = holds_[robot];
+    const bool ours = (seen != robot_incarnations_.end() &&
+                       std::find(seen->second.begin(), seen->second.end(), e.incarnation) != seen->second.end()) ||
+                      (h.cleared && h.incarnation == e.incarnation);
+    if (ours) mark_hold(robot, e.incarnation, e.step, again, e.text);
+  }
+}
+
+void LoggerService::mark_hold(const std::string& robot, uint64_t incarnation, uint64_t step, bool held,
+                              const std::string& why) {
+  hold_marks_[{robot, incarnation}].push_back(log::HoldMark{step, held});
+  double period = 0.01;
+  for (const Stream* s : streams_named(robot))
+    if (s->kind == "sensors") period = s->control_period;
+  store_.add_event(run_, robot, step, static_cast<double>(step) * period,
+                   held ? log::kHeldAgainEvent : log::kNotHeldEvent, why, incarnation);
+  if (!held) spdlog::warn("robot {}: its frames from step {} on are not kept for us: {}", robot, step, why);
+}
+
 // A robot is ready when its server has told who drives it (DriveStatus) and
 // every reader of its streams has matched its writer: sensors, motors, the
 // pose if it has one, and the internals of its driver. The driver goes with
@@ -243,17 +358,18 @@ bool LoggerService::announce_readiness() {
     bool ok = true, have_internals = false;
     const auto driver = driver_.find(robot);
     if (driver == driver_.end()) continue;  // not knowing the driver, we would not know to wait for its motors
+    if (!holds_[robot].cleared) continue;   // its readers are not made yet
     const bool driven = !driver->second.empty();
     for (const Stream* s : streams_named(robot)) {
-      if (s->kind == "sensors") ok = ok && s->sensors.matched_writers() > 0;
-      if (s->kind == "motors" && driven) ok = ok && s->motors.matched_writers() > 0;
-      if (s->kind == "pose" && pose_interval_[robot] > 0) ok = ok && s->pose.matched_writers() > 0;
+      if (s->kind == "sensors") ok = ok && s->sensors && s->sensors.matched_writers() > 0;
+      if (s->kind == "motors" && driven) ok = ok && s->motors && s->motors.matched_writers() > 0;
+      if (s->kind == "pose" && pose_interval_[robot] > 0) ok = ok && s->pose && s->pose.matched_writers() > 0;
     }
     if (driven)
       for (const Stream* s : streams_named(driver->second))
         if (s->kind == "internals") {
           have_internals = true;
-          ok = ok && s->internals.matched_writers() > 0;
+          ok = ok && s->internals && s->internals.matched_writers() > 0;
         }
     if (ok && (!driven || have_internals) && scene_ready(robot)) {
       ready.push_back(robot);
@@ -377,6 +493,7 @@ std::size_t LoggerService::record() {
   }
   for (const auto& e : events_.take()) {
     store_.add_event(run_, e.source_id, e.step, e.sim_time, e.kind, e.text, e.incarnation);
+    note_hold(e);
     if (e.kind == log::kRunEndEvent) {
       server_end_[{e.source_id, e.incarnation}] = e.step;
       // A server's run_end says it stopped as its final status does: either may come first, and across a
@@ -506,6 +623,8 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
     }
     signal_->wait(stop ? 20ms : 50ms);
     if (discover()) readiness_due = true;
+    clear_robots();
+    open_streams();
     const std::size_t n = record();
     total += n;
     const auto now = Clock::now();
@@ -599,6 +718,8 @@ LoggerSummary LoggerService::summarize() {
         for (const auto& pr : pose_robots) b.from_step_zero = b.from_step_zero || from_start_of(pr, incarnation).sensors;
         b.server_steps = server_steps_of(pose_sim, incarnation);
       }
+      const auto marks = hold_marks_.find({robot, incarnation});
+      if (marks != hold_marks_.end()) b.not_held = log::not_held_ranges(marks->second);
       const auto spans = drive_spans_.find({robot, incarnation});
       if (driven_kind && spans != drive_spans_.end())
         b.spans = internals ? log::spans_of_driver(spans->second, r.name) : spans->second;
@@ -625,7 +746,8 @@ LoggerSummary LoggerService::summarize() {
       facts.from_step_zero = b.from_step_zero;
       facts.server_steps = b.server_steps;
       facts.spans = std::move(b.spans);
-      if (!facts.spans.empty()) facts.gaps = store_.gaps(r.id);
+      facts.not_held = std::move(b.not_held);
+      if (!facts.spans.empty() || !facts.not_held.empty()) facts.gaps = store_.gaps(r.id);
       account = log::account_stream(facts);
     }
     const uint64_t expected = account.expected;
@@ -634,10 +756,13 @@ LoggerSummary LoggerService::summarize() {
     summary.frames += r.stats.received;
     summary.missing += missing;
     summary.died_with_driver += died_with_driver;
+    summary.not_held += account.absent.not_held;
     text << r.kind << " " << r.name << ": " << r.stats.received << " of " << expected << " frames";
     if (r.stats.received > 0) text << " (steps " << r.stats.first_step << ".." << r.stats.last_step << ")";
     if (missing > 0) text << ", " << missing << " MISSING";
     if (died_with_driver > 0) text << ", " << died_with_driver << " died with the agent that drove it";
+    if (account.absent.not_held > 0)
+      text << ", " << account.absent.not_held << " not kept for this logger by its server (not_held events)";
     if (r.stats.duplicates > 0) text << ", " << r.stats.duplicates << " duplicates dropped";
     text << "\n";
   }

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,8 @@
 
 namespace lpz::logger {
 
+using Clock = std::chrono::steady_clock;
+
 struct LoggerConfig {
   std::string id = "log0";
   bool exit_when_sims_stop = true;  // false: record until interrupted
@@ -28,6 +31,10 @@ struct LoggerConfig {
   // is quiet for drain_quiet, at most this long (an experiment stopped as a
   // whole still brings its sims' last frames and their end).
   std::chrono::milliseconds stop_grace{1500};
+  // A logger joining a running lockstep server makes its readers of a robot's frames once the server
+  // confirmed the joining (it waits for us then); without a confirmation this long (a server gone, or
+  // busy), it makes them anyway and names what it lacks as not held.
+  std::chrono::milliseconds join_timeout{3000};
 };
 
 struct LoggerSummary {
@@ -39,6 +46,9 @@ struct LoggerSummary {
   // was sent (free-running). Not the recording's loss, so not `missing`;
   // named in `text`.
   uint64_t died_with_driver = 0;
+  // Frames a server did not keep for this logger (it gave the logger up after sim.logger_timeout, or never
+  // confirmed its joining): fell out of the writers' history; named in `text`, not `missing`.
+  uint64_t not_held = 0;
   std::string text;      // one line per source
   // Set when the store failed (disk full, folder read-only, I/O error): recording stopped there;
   // the batches committed before are kept. The run is not ended (end_run would fail too).
@@ -63,9 +73,16 @@ class LoggerService {
   struct Stream;
   struct Progress;
   bool discover();
+  void note_joinings(const NodeStatus& sim);
+  void clear_robots();
+  void open_streams();
+  bool cleared(const Stream& s) const;
+  void open_reader(Stream& s);
+  void note_hold(const Event& e);
+  void mark_hold(const std::string& robot, uint64_t incarnation, uint64_t step, bool held, const std::string& why);
   bool discover_scene();
   void add_bodies_stream(const std::string& kind, const std::string& name, const std::string& robot,
-                         const std::string& topic_name, const std::vector<BodyShape>& shapes, uint32_t body_count);
+                         const std::string& sim, const std::string& topic_name, const std::vector<BodyShape>& shapes, uint32_t body_count);
   bool scene_ready(const std::string& robot);
   std::size_t record();
   void took(Stream& stream, uint64_t step, uint64_t incarnation);
@@ -127,6 +144,19 @@ class LoggerService {
     bool sensors = false, motors = false;
   };
   std::map<std::string, FromStart> pending_from_start_;  // robot id -> ready before the start to come
+  // Whether a robot's server keeps its frames for us: the readers of a robot's streams (and its driver's
+  // internals) are made only once it does (a reader receives the writers' history at once).
+  struct Hold {
+    bool cleared = false;  // its readers may be made
+    std::optional<Clock::time_point> joining_since;  // our joining of its server's start sent
+    uint64_t incarnation = 0;  // of that start
+    bool unconfirmed = false;  // made without the server's confirmation (join_timeout)
+  };
+  std::map<std::string, Hold> holds_;  // robot id ->
+  std::map<std::string, std::vector<std::string>> confirmed_;  // sim id -> robots it confirmed our joining of
+  std::size_t unopened_ = 0;  // streams without their reader yet
+  // (robot id, server incarnation) -> where its server stopped and began again to keep frames for us
+  std::map<std::pair<std::string, uint64_t>, std::vector<log::HoldMark>> hold_marks_;
   std::map<std::pair<std::string, uint64_t>, FromStart> from_start_;  // (robot id, incarnation)
 };
 

@@ -21,8 +21,9 @@ At the end, checked (any failure: exit 1):
   - every frame accounted for: log0's summary names no MISSING frame (frames that died with a killed
     agent are named as such, not missing);
   - no NaN ever sent to a robot: no NULL (NaN) in any motors table of log0's recording;
-  - every recording of log0 passes `lpz_log check`; log1's (killed and started again, so joining the running
-    servers late) are whole (integrity), and any frames they missed are reported.
+  - every recording of log0 and of log1 (killed and started again, so joining the running servers late)
+    passes `lpz_log check`: complete, or the frames it lacks named with their cause (a server that gave the
+    logger up after logger_timeout did not keep them for it).
 Prints a table of the figures. Run it inside a network namespace of its own (its DDS stays on loopback)."""
 
 import argparse
@@ -129,6 +130,7 @@ class Soak:
         self.events = {"agent_killed": 0, "hot_swap": 0, "logger_killed": 0, "param_set": 0, "param_refused": 0,
                        "sim_restarted": 0}
         self.swapped = {}    # robot agent id -> the spare agent id that took over
+        self.not_held = 0    # recordings with frames a server did not keep for their logger (named)
 
     def exe(self, *parts):
         return os.path.join(self.build, *parts)
@@ -311,15 +313,15 @@ class Soak:
                 r = subprocess.run([self.exe("logger_service", "lpz_log"), "check", "--db", path, "--run", str(run)],
                                    capture_output=True, text=True)
                 verdict = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else r.stderr.strip()
-                if r.returncode != 0 and os.path.basename(path) == "log1.sqlite" and "integrity: ok" in r.stdout:
-                    # log1, killed with -9 and started again: what it committed must be whole (integrity). Its
-                    # completeness is reported, not asserted (log0's is): with logger_timeout 1 s on a loaded
-                    # machine a stalled log1 is given up and misses frames mid-run, and internals are not
-                    # flow-controlled (docs/robustness.md).
-                    verdict = "REPORTED (the killed and restarted logger; integrity ok): " + ", ".join(
-                        f"{line.split()[1]} {line.split('missing by step scan ')[1].split(',')[0]} missing"
-                        for line in r.stdout.splitlines() if line.startswith("LOSS"))
-                elif r.returncode != 0:
+                # log1 too (killed with -9 and started again, so joining the running servers late): each run
+                # complete, or what it lacks named with its cause (a server that gave it up after
+                # logger_timeout: "not kept for this logger"), none plainly missing.
+                named = [f"{line.split()[1]} {line.split('not kept for this logger by its server ')[1].split(',')[0]}"
+                         for line in r.stdout.splitlines() if "not kept for this logger by its server " in line]
+                if named:
+                    verdict += " (not kept for this logger by its server: " + ", ".join(named) + ")"
+                    self.not_held += 1
+                if r.returncode != 0:
                     failures.append(f"lpz_log check {path} --run {run}: exit {r.returncode}\n{r.stdout}")
                 print(f"lpz_log check {os.path.basename(path)} run {run}: {verdict}")
         for f in failures:

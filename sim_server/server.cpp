@@ -267,9 +267,10 @@ void SimServer::announce() {
   }
 }
 
-void SimServer::publish_event(const std::string& kind, const std::string& text, const std::string& about) {
+void SimServer::publish_event(const std::string& kind, const std::string& text, const std::string& about,
+                              std::optional<uint64_t> step) {
   const double t = worlds_.empty() ? 0.0 : worlds_.front()->time();
-  events_.write(Event{config_.id, step_, t, kind, text, about, incarnation_});
+  events_.write(Event{config_.id, step.value_or(step_), t, kind, text, about, incarnation_});
 }
 
 // A new driver's answers are awaited afresh; a robot without a driver gets safe (zero) motors.
@@ -599,8 +600,26 @@ void SimServer::take_record_progress() {
     const bool again = p.joining ? logger_flow_.join(p.logger_id, p.robot_id, Clock::now(), p.logger_incarnation)
                                  : logger_flow_.progress(p.logger_id, p.robot_id, p.step, Clock::now(),
                                                          p.logger_incarnation);
-    if (again) spdlog::info("logger {} records again; waiting for it again", p.logger_id);
+    if (again) {
+      spdlog::info("logger {} records again; waiting for it again", p.logger_id);
+      // From here its frames are kept for it again (the logger names what it lacks before as not held).
+      publish_event("logger_waited_for", "logger " + p.logger_id + " waited for again from step " + std::to_string(step_),
+                    p.logger_id);
+    }
   }
+  confirm_joinings();
+}
+
+// The joinings taken, confirmed in our NodeStatus: a joining logger makes its readers of a robot's frames
+// only once it sees itself there, so that we already wait for it when the writers' history reaches it.
+void SimServer::confirm_joinings() {
+  std::vector<std::string> robots;
+  std::vector<uint64_t> loggers;
+  for (const auto& j : logger_flow_.joinings()) {
+    robots.push_back(j.robot);
+    loggers.push_back(j.logger_incarnation);
+  }
+  status_.set_joined(robots, loggers);
 }
 
 // Flow control (sim::LoggerFlow): before publishing step k, every logger must
@@ -637,12 +656,18 @@ void SimServer::wait_for_loggers() {
       resends_ += robots_.size();
       last_send = now;
     }
-    for (const auto& id : logger_flow_.give_up_silent(now, std::chrono::duration<double>(config_.logger_timeout))) {
+    const auto lost = logger_flow_.give_up_silent(now, std::chrono::duration<double>(config_.logger_timeout));
+    for (const auto& id : lost) {
       spdlog::warn("logger {} took no frames for {} s; going on without waiting for it (its recording will have "
                    "gaps)", id, config_.logger_timeout);
+      // Its step: the first one no longer kept for it (the logger names what it lacks from there as not held).
+      const uint64_t untaken = logger_flow_.untaken_by(id);
       publish_event("logger_lost", "logger " + id + " silent for " + std::to_string(config_.logger_timeout) +
-                                       " s at step " + std::to_string(step_));
+                                       " s at step " + std::to_string(step_) + "; not waited for from step " +
+                                       std::to_string(untaken),
+                    id, untaken);
     }
+    if (!lost.empty()) confirm_joinings();
     if (now - start > 5ms) {
       handle_commands();
       if (stopping()) break;

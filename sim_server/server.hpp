@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,7 +86,9 @@ class SimServer {
   bool waiting_for_agents();
   std::vector<Parameter> parameters() const;
   void set_parameter(const std::string& name, double value);
-  void publish_event(const std::string& kind, const std::string& text, const std::string& about = "");
+  // `step`: the step the event names, if not the current one.
+  void publish_event(const std::string& kind, const std::string& text, const std::string& about = "",
+                     std::optional<uint64_t> step = std::nullopt);
   void wait_for_start();
   bool start_condition_met(std::string& missing);
   void publish_sensors();
@@ -94,6 +97,7 @@ class SimServer {
   void apply_motors();
   void pace();
   void take_record_progress();
+  void confirm_joinings();
   void wait_for_loggers();
   void resend_step_zero();
   void woke_up();

@@ -35,7 +35,7 @@ lpz_process_test(loop_fastdds_sim_cyclone_agent test_loop.Loop.test_fastdds_sim_
 lpz_process_test(loop_cyclone_sim_fastdds_agent test_loop.Loop.test_cyclone_sim_fastdds_agent)
 lpz_process_test(late_join_cyclone test_late_join.LateJoin.test_cyclone)
 lpz_process_test(late_join_mixed test_late_join.LateJoin.test_mixed)
-# LateLogger.test_cyclone is not here: it shows a hole in some runs (docs/robustness.md, soak).
+lpz_process_test(late_logger_cyclone test_late_join.LateLogger.test_cyclone)
 lpz_process_test(late_logger_fastdds test_late_join.LateLogger.test_fastdds)
 lpz_process_test(two_hosts test_two_hosts)
 lpz_process_test(bad_input test_bad_input)

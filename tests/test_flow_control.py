@@ -9,20 +9,24 @@ stall, which shows the test can tell the difference."""
 import os
 import re
 import signal
+import sqlite3
+import subprocess
 import sys
 import time
 import unittest
 
-from lpztest import AGENT, DOMAIN, LOGGER, SIM, ProcessTest, frames
+from lpztest import AGENT, DOMAIN, LOGGER, LPZ_LOG, SIM, ProcessTest, frames
 
 STEPS = 30000
 STALL = 0.6  # [s] below Cyclone's participant lease (0.8 s): the logger stays matched
 
 
 class LoggerStall(ProcessTest):
-    def run_with_stall(self, window):
+    def run_with_stall(self, window, logger_timeout=None):
         cfg = self.config(steps=STEPS, domain=DOMAIN)
         cfg["sim"]["logger_window"] = window
+        if logger_timeout:
+            cfg["sim"]["logger_timeout"] = logger_timeout
         path = self.write_config(cfg)
         env = dict(os.environ, LPZ_FRAME_HISTORY="256")
         logger = self.start("logger", [LOGGER, "--config", path], env=env)
@@ -77,6 +81,31 @@ class LoggerStall(ProcessTest):
                           "nothing to compare")
         self.assertEqual(code, 5, "the logger reports the frames it lost")
         self.assertIn("MISSING", logger.output())
+
+    def test_a_logger_given_up_names_what_it_lost(self):
+        # The same stall, longer than the server waits for a silent logger: it gives the logger up (an Event
+        # `logger_lost` about it, naming the first step it no longer keeps for it) and runs on, and frames fall
+        # out of the 256-frame history before the logger takes them; once the logger moves again it is waited
+        # for again (`logger_waited_for`). The logger names what it lacks in between as not kept for it (its
+        # not_held and held_again events), not MISSING, and `lpz_log check` counts the same.
+        cfg, sim, logger, code = self.run_with_stall(window=128, logger_timeout=0.2)
+        self.assertIn("going on without waiting for it", sim.output())
+        db = cfg["logger"]["database"]
+        steps, _, _ = frames(db, "sensors", "sc0")
+        self.assertLess(len(steps), STEPS - 256, "frames fell out of the history while the logger was given up")
+        self.assertEqual(code, 0, logger.output()[-3000:])
+        self.assertRegex(logger.output(), r"sensors sc0: \d+ of \d+ frames .*, \d+ not kept for this logger by its server")
+        self.assertNotIn("MISSING", logger.output())
+        con = sqlite3.connect(db)
+        marks = con.execute("select kind, step from events where source = 'sc0' and kind in "
+                            "('not_held', 'held_again') order by rowid").fetchall()
+        con.close()
+        self.assertEqual([k for k, _ in marks], ["not_held", "held_again"], marks)
+        lost = [k for k in range(steps[0], STEPS) if k not in set(steps)]
+        self.assertTrue(all(marks[0][1] <= k < marks[1][1] for k in lost), (marks, lost[:3], lost[-3:]))
+        r = subprocess.run([LPZ_LOG, "check", "--db", db], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("not kept for this logger by its server", r.stdout)
 
 
 if __name__ == "__main__":

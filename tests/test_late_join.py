@@ -53,6 +53,8 @@ class LateLogger(ProcessTest):
     have none, and pass `lpz_log check`."""
 
     def check(self, dds):
+        """It makes its readers of the robots' frames only once the server confirmed its joining (NodeStatus
+        joined_robots): the server waits for it before their history reaches it."""
         cfg = self.config(steps=0)
         cfg["sim"]["realtime_factor"] = 0
         cfg["sim"]["logger_timeout"] = 2
@@ -78,6 +80,7 @@ class LateLogger(ProcessTest):
             time.sleep(2.0)
             late.proc.send_signal(signal.SIGKILL)
             late.proc.wait(10)
+            self.assertNotIn("has not confirmed our joining", late.output(), "the server confirms every joining")
         os.kill(sim.proc.pid, signal.SIGTERM)
         self.assertEqual(sim.wait(60), 0, sim.output())
         self.assertEqual(agent.wait(30), 0, agent.output())
@@ -98,8 +101,6 @@ class LateLogger(ProcessTest):
         print(f"late logger ({dds}), run, kind, first and last step, gaps: {firsts}", file=sys.stderr)
 
     def test_cyclone(self):
-        # Not in ctest: with Cyclone the server may send the history before it has taken the joining, and a
-        # hole of about 20 frames shows in some runs (docs/robustness.md, soak).
         self.check("cyclone")
 
     def test_fastdds(self):

@@ -44,6 +44,14 @@ void StatusPublisher::set_ready_for(const std::vector<std::string>& robot_ids,
   publish();
 }
 
+void StatusPublisher::set_joined(const std::vector<std::string>& robot_ids,
+                                 const std::vector<uint64_t>& logger_incarnations) {
+  if (robot_ids == status_.joined_robots && logger_incarnations == status_.joined_loggers) return;
+  status_.joined_robots = robot_ids;
+  status_.joined_loggers = logger_incarnations;
+  publish();
+}
+
 void StatusPublisher::progress(uint64_t step) {
   status_.step = step;
   if (std::chrono::steady_clock::now() - last_publish_ >= kPeriod) publish();

@@ -105,6 +105,8 @@ int print_check(const Reader& reader, int64_t run) {
       std::printf(", skipped while the robot ran free %llu", static_cast<unsigned long long>(s.while_free));
     if (s.with_dead_driver > 0)
       std::printf(", died with the agent that drove it %llu", static_cast<unsigned long long>(s.with_dead_driver));
+    if (s.not_held > 0)
+      std::printf(", not kept for this logger by its server %llu", static_cast<unsigned long long>(s.not_held));
     std::printf("\n");
     std::size_t shown = 0;
     for (const auto& gap : s.gaps) {

@@ -20,6 +20,8 @@ class StatusPublisher {
   void set_robot(const std::string& robot_id);  // publishes now
   // Loggers: the robots recorded in full, each with its driver ("" none); publishes now if it changed.
   void set_ready_for(const std::vector<std::string>& robot_ids, const std::vector<std::string>& driver_ids);
+  // Servers: the loggers' joinings taken (robot, logger incarnation); publishes now if they changed.
+  void set_joined(const std::vector<std::string>& robot_ids, const std::vector<uint64_t>& logger_incarnations);
   void progress(uint64_t step);          // publishes if the last one is older than the period
   // Before the process ends: its last word (stopped) must reach every reader, repaired if a packet was lost.
   bool wait_for_acks(std::chrono::milliseconds timeout) { return writer_.wait_for_acks(timeout); }

@@ -212,6 +212,9 @@ struct NodeStatus {
   std::string detail;
   std::vector<std::string> ready_for;
   std::vector<std::string> ready_drivers;  // parallel to ready_for
+  // Servers: joinings taken (see the IDL), by robot and the logger's incarnation.
+  std::vector<std::string> joined_robots;
+  std::vector<uint64_t> joined_loggers;  // parallel to joined_robots
 };
 
 struct AttachRequest {

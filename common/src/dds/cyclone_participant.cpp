@@ -79,6 +79,11 @@ void put(const std::vector<double>& p, dds_sequence_double& w, WireArena&) {
   w._length = w._maximum = static_cast<uint32_t>(p.size());
   w._release = false;
 }
+void put(const std::vector<uint64_t>& p, dds_sequence_unsigned_long_long& w, WireArena&) {
+  w._buffer = const_cast<uint64_t*>(p.data());
+  w._length = w._maximum = static_cast<uint32_t>(p.size());
+  w._release = false;
+}
 void put(const std::vector<std::string>& p, dds_sequence_string& w, WireArena& arena) {
   char** array = arena.array<char*>(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) array[i] = const_cast<char*>(p[i].c_str());
@@ -125,6 +130,9 @@ void get(const char (&w)[kMaxIdLength + 1], std::string& p) { p.assign(w, strnle
 template <std::size_t N>
 void get(const double (&w)[N], std::array<double, N>& p) { std::copy(w, w + N, p.begin()); }
 void get(const dds_sequence_double& w, std::vector<double>& p) { p.assign(w._buffer, w._buffer + w._length); }
+void get(const dds_sequence_unsigned_long_long& w, std::vector<uint64_t>& p) {
+  p.assign(w._buffer, w._buffer + w._length);
+}
 void get(const dds_sequence_string& w, std::vector<std::string>& p) {
   p.resize(w._length);
   for (uint32_t i = 0; i < w._length; ++i) get(w._buffer[i], p[i]);

@@ -25,7 +25,7 @@
 #define LPZ_FIELDS_SimCommand(F) F(sim_id) F(sender_id) F(seq) F(kind) F(value)
 #define LPZ_FIELDS_NodeStatus(F) \
   F(node_id) F(role) F(state) F(vendor) F(host) F(pid) F(version) F(robot_id) F(step) F(rate_hz) F(detail) \
-      F(ready_for) F(ready_drivers)
+      F(ready_for) F(ready_drivers) F(joined_robots) F(joined_loggers)
 #define LPZ_FIELDS_AttachRequest(F) F(agent_id) F(robot_id) F(robot_kind) F(take_over) F(detach)
 #define LPZ_FIELDS_DriveStatus(F) \
   F(robot_id) F(agent_id) F(sim_id) F(state) F(step) F(message) F(refused_agent) F(refusal) F(incarnation) \

@@ -37,6 +37,16 @@ std::vector<DriveSpan> drive_spans(const std::vector<EventRow>& events, const st
   return spans;
 }
 
+// Where the server of `robot` did not keep its frames for the logger in an incarnation (its not_held and
+// held_again events).
+std::vector<StepRange> not_held(const std::vector<EventRow>& events, const std::string& robot, uint64_t incarnation) {
+  std::vector<HoldMark> marks;
+  for (const auto& e : events)
+    if ((e.kind == kNotHeldEvent || e.kind == kHeldAgainEvent) && e.source == robot && of_incarnation(e, incarnation))
+      marks.push_back(HoldMark{e.step, e.kind == kHeldAgainEvent});
+  return not_held_ranges(marks);
+}
+
 // How far a robot's per-step streams were due, as far as the logger knew: from
 // step 0 (kFromStepZeroEvent) and up to its server's run_end (both recorded).
 struct StreamBounds {
@@ -95,6 +105,7 @@ CheckReport check(const Reader& reader, int64_t run) {
         return [&, with_bounds](uint64_t incarnation) {
           IncarnationBounds b;
           b.spans = spans_of(incarnation);
+          b.not_held = not_held(events, source.kind == "internals" ? source.robot : source.name, incarnation);
           if (!with_bounds) return b;
           const auto known = stream_bounds(events, source.name, incarnation);
           b.server_steps = known.server_steps;
@@ -108,6 +119,7 @@ CheckReport check(const Reader& reader, int64_t run) {
       result.outside = account.absent.missing - std::min(account.absent.missing, between.absent.missing);
       result.while_free = account.absent.while_free;
       result.with_dead_driver = account.absent.with_dead_driver;
+      result.not_held = account.absent.not_held;
     } else {
       result.missing = recount.stats().gaps;
     }

@@ -661,14 +661,49 @@ AbsentFrames absent_driven_steps(const std::vector<DriveSpan>& spans, uint64_t f
   return absent;
 }
 
+std::vector<StepRange> not_held_ranges(const std::vector<HoldMark>& marks) {
+  std::vector<StepRange> ranges;
+  bool open = false;
+  for (const auto& m : marks) {
+    if (!m.held && !open) ranges.push_back(StepRange{m.step, UINT64_MAX});
+    if (m.held && open) ranges.back().to = std::max(m.step, ranges.back().from);
+    open = !m.held;
+  }
+  return ranges;
+}
+
+namespace {
+// Calls `part(from, to, not_held)` for the pieces of [from, to) inside and outside the ranges.
+template <class Part>
+void split_by_ranges(uint64_t from, uint64_t to, const std::vector<StepRange>& ranges, const Part& part) {
+  while (from < to) {
+    uint64_t next = to;
+    bool inside = false;
+    for (const auto& r : ranges) {
+      if (r.from <= from && from < r.to) {
+        inside = true;
+        next = std::min(next, r.to);
+      } else if (r.from > from) {
+        next = std::min(next, r.from);
+      }
+    }
+    part(from, next, inside);
+    from = next;
+  }
+}
+}  // namespace
+
 DrivenAccount account_driven_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
-                                    bool from_step_zero, const std::vector<DriveSpan>& spans, uint32_t interval) {
+                                    bool from_step_zero, const std::vector<DriveSpan>& spans, uint32_t interval,
+                                    const std::vector<StepRange>& not_held) {
   DrivenAccount account;
   const auto add = [&](uint64_t from, uint64_t to) {
-    const AbsentFrames a = absent_driven_steps(spans, from, to, interval);
-    account.absent.while_free += a.while_free;
-    account.absent.with_dead_driver += a.with_dead_driver;
-    account.absent.missing += a.missing;
+    split_by_ranges(from, to, not_held, [&](uint64_t lo, uint64_t hi, bool not_kept) {
+      const AbsentFrames a = absent_driven_steps(spans, lo, hi, interval);
+      account.absent.while_free += a.while_free;
+      account.absent.with_dead_driver += a.with_dead_driver;
+      (not_kept ? account.absent.not_held : account.absent.missing) += a.missing;
+    });
   };
   if (stats.received == 0) {
     if (from_step_zero) add(0, server_steps);
@@ -727,10 +762,12 @@ DrivenAccount account_incarnations(const std::string& kind, bool per_step, uint3
     f.spans = std::move(b.spans);
     f.server_steps = b.server_steps;
     f.from_step_zero = b.from_step_zero;
+    f.not_held = std::move(b.not_held);
     const DrivenAccount a = account_stream(f);
     total.expected += a.expected;
     total.absent.while_free += a.absent.while_free;
     total.absent.with_dead_driver += a.absent.with_dead_driver;
+    total.absent.not_held += a.absent.not_held;
     total.absent.missing += a.absent.missing;
   }
   return total;
@@ -749,13 +786,32 @@ uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool f
 
 DrivenAccount account_stream(const StreamFacts& s) {
   if (s.kind == "motors" && s.per_step && !s.spans.empty())
-    return account_driven_frames(s.stats, s.gaps, s.server_steps, s.from_step_zero, s.spans);
+    return account_driven_frames(s.stats, s.gaps, s.server_steps, s.from_step_zero, s.spans, 1, s.not_held);
   if (s.kind == "internals" && !s.spans.empty())
-    return account_driven_frames(s.stats, s.gaps, 0, false, s.spans, s.interval);
+    return account_driven_frames(s.stats, s.gaps, 0, false, s.spans, s.interval, s.not_held);
   DrivenAccount account;
   account.expected =
       s.per_step ? expected_frames(s.stats, s.server_steps, s.from_step_zero, s.interval) : s.stats.expected();
   account.absent.missing = account.expected - std::min(account.expected, s.stats.received);
+  if (!s.not_held.empty() && account.absent.missing > 0) {
+    // Where the absent frames are (as expected_frames counts them), and which of them were not kept for us.
+    const uint32_t every = s.interval > 0 ? s.interval : 1;
+    const auto not_kept = [&](uint64_t from, uint64_t to) {
+      split_by_ranges(from, to, s.not_held, [&](uint64_t lo, uint64_t hi, bool inside) {
+        if (inside) account.absent.not_held += due_frames(lo, hi, every);
+      });
+    };
+    if (s.stats.received == 0) {
+      if (s.per_step && s.from_step_zero) not_kept(0, s.server_steps);
+    } else {
+      if (s.per_step && s.from_step_zero) not_kept(0, s.stats.first_step);
+      for (const auto& g : s.gaps) not_kept(g.after_step + 1, g.next_step);
+      if (s.per_step && s.server_steps > s.stats.last_step + 1) not_kept(s.stats.last_step + 1, s.server_steps);
+    }
+    account.absent.not_held = std::min(account.absent.not_held, account.absent.missing);
+    account.absent.missing -= account.absent.not_held;
+    account.expected -= account.absent.not_held;
+  }
   return account;
 }
 

@@ -394,6 +394,22 @@ TEST(Check, CountsARunAcrossAServerRestartPerIncarnation) {
   }
 }
 
+// A server gave the logger up (kNotHeldEvent at 4) and waited for it again (kHeldAgainEvent at 8): the
+// sensor frames absent in between are not kept for the logger, named, no loss; one absent outside is.
+TEST(Check, FramesTheServerDidNotKeepForTheLoggerAreNamedNotALoss) {
+  test::TempDir dir;
+  const auto path = dir.file("not_held.sqlite");
+  for (const bool lose_one : {false, true}) {
+    const auto report = check_stream(path, "sensors", "r", {{4, kNotHeldEvent, "given up"}, {8, kHeldAgainEvent, ""}},
+                                     {0, 1, 2, 3, 6, 8, 9, 10, 11}, lose_one ? 10 : -1);
+    ASSERT_EQ(report.sources.size(), 1u);
+    const auto& r = report.sources[0];
+    EXPECT_EQ(r.not_held, 3u) << "4, 5 and 7";
+    EXPECT_EQ(r.missing, lose_one ? 1u : 0u);
+    EXPECT_EQ(r.ok(), !lose_one);
+  }
+}
+
 TEST(Check, FromStepZeroTextRoundTrips) {
   const auto f = parse_from_step_zero(from_step_zero_text("sim:0", true, false));
   EXPECT_EQ(f.server, "sim:0");

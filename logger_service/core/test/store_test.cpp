@@ -744,5 +744,47 @@ TEST(StreamAccount, OtherStreamsAreDueFromTheirFirstFrameToTheirLast) {
   EXPECT_EQ(a.absent.missing, 2u);
 }
 
+// A server that gave the logger up (kNotHeldEvent) until it waited for it again (kHeldAgainEvent): frames
+// absent in between are lost for that named cause, not missing; before and after, missing as ever.
+TEST(StreamAccount, FramesNotKeptForTheLoggerAreNamedApart) {
+  EXPECT_TRUE(not_held_ranges({}).empty());
+  const auto ranges = not_held_ranges({{40, false}, {45, false}, {60, true}, {80, true}, {90, false}});
+  ASSERT_EQ(ranges.size(), 2u) << "a second not_held while not held, a second held_again while held: nothing new";
+  EXPECT_EQ(ranges[0].from, 40u);
+  EXPECT_EQ(ranges[0].to, 60u);
+  EXPECT_EQ(ranges[1].from, 90u);
+  EXPECT_EQ(ranges[1].to, UINT64_MAX) << "not held to the end";
+
+  // Sensors 0..99, lost: 5, 50..54 (not held 40..60) and 95..99 after the last (not held from 90).
+  auto f = facts("sensors", motor_stream(0, 94, {5, 50, 51, 52, 53, 54}), true, {}, 100, true);
+  const auto plain = account_stream(f);
+  EXPECT_EQ(plain.absent.missing, 11u);
+  f.not_held = ranges;
+  const auto a = account_stream(f);
+  EXPECT_EQ(a.absent.not_held, 10u) << "50..54 and 95..99";
+  EXPECT_EQ(a.absent.missing, 1u) << "step 5: the server kept it for us";
+  EXPECT_EQ(a.expected, 89u + 1u) << "received and missing";
+
+  // A driver's motors: the same ranges, and the robot free from 52 to 70 (no frames due then).
+  const std::vector<DriveSpan> spans{{0, true, false, "a"}, {52, false, false, ""}, {70, true, false, "a"}};
+  auto m = facts("motors", motor_stream(0, 94, {5, 50, 51, 52, 53, 54}), true, spans, 100, true);
+  m.not_held = ranges;
+  const auto driven = account_stream(m);
+  EXPECT_EQ(driven.absent.while_free, 3u) << "52..54";
+  EXPECT_EQ(driven.absent.not_held, 7u) << "50, 51 and 95..99";
+  EXPECT_EQ(driven.absent.missing, 1u);
+
+  // The same per incarnation (the logger's summary after a restart, and `lpz_log check`): ranges of one
+  // incarnation do not excuse another's holes.
+  const std::vector<HeldSteps> held{{7, {0, 1, 2, 4}}, {8, {0, 1, 2, 4}}};
+  const auto both = account_incarnations("sensors", true, 1, held, [](uint64_t incarnation) {
+    IncarnationBounds b;
+    if (incarnation == 7) b.not_held = {StepRange{3, 4}};
+    return b;
+  });
+  EXPECT_EQ(both.absent.not_held, 1u);
+  EXPECT_EQ(both.absent.missing, 1u) << "step 3 of incarnation 8";
+}
+
 }  // namespace
 }  // namespace lpz::log

@@ -30,6 +30,7 @@ bool LoggerFlow::progress(const std::string& logger, const std::string& robot, u
   auto& track = track_of(logger, logger_incarnation);
   auto& taken = track.taken[robot];
   bool again = false;
+  track.joining.erase(robot);
   if (step + 1 > taken || joins) {
     taken = std::max(taken, step + 1);
     track.advanced = now;
@@ -44,11 +45,28 @@ bool LoggerFlow::join(const std::string& logger, const std::string& robot, Clock
                       uint64_t logger_incarnation) {
   auto& track = track_of(logger, logger_incarnation);
   track.taken[robot] = 0;
+  track.joining[robot] = true;
   track.advanced = now;
   const bool again = track.given_up;
   track.given_up = false;
   update_floor();
   return again;
+}
+
+std::vector<LoggerFlow::Joining> LoggerFlow::joinings() const {
+  std::vector<Joining> all;
+  for (const auto& [id, track] : loggers_)
+    if (!track.given_up)
+      for (const auto& [robot, joining] : track.joining) all.push_back(Joining{robot, track.incarnation});
+  return all;
+}
+
+uint64_t LoggerFlow::untaken_by(const std::string& logger) const {
+  const auto it = loggers_.find(logger);
+  if (it == loggers_.end() || it->second.taken.empty()) return 0;
+  uint64_t fewest = std::numeric_limits<uint64_t>::max();
+  for (const auto& [robot, taken] : it->second.taken) fewest = std::min(fewest, taken);
+  return fewest;
 }
 
 std::vector<std::string> LoggerFlow::give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout) {

@@ -169,5 +169,43 @@ TEST(LoggerFlow, AnotherStartOfALoggerBeginsAnew) {
   EXPECT_EQ(first_held(flow), 2463u) << "started again: what the one before took no longer counts";
 }
 
+// The joinings a server confirms (NodeStatus joined_robots / joined_loggers): each robot and start of a
+// logger from its joining until its first progress of the robot; none of a logger given up, none of a
+// start replaced by another.
+std::vector<std::string> joinings(const LoggerFlow& flow) {
+  std::vector<std::string> all;
+  for (const auto& j : flow.joinings()) all.push_back(j.robot + "@" + std::to_string(j.logger_incarnation));
+  return all;
+}
+
+TEST(LoggerFlow, JoiningsAreConfirmedUntilTheLoggerMoves) {
+  LoggerFlow flow(256);
+  EXPECT_TRUE(joinings(flow).empty());
+  flow.join("log1", "r0", t0, 7);
+  flow.join("log1", "r1", t0, 7);
+  flow.join("log2", "r0", t0, 9);
+  EXPECT_EQ(joinings(flow), (std::vector<std::string>{"r0@7", "r1@7", "r0@9"}));
+  flow.progress("log1", "r0", 4000, t0 + 1ms, 7);
+  EXPECT_EQ(joinings(flow), (std::vector<std::string>{"r1@7", "r0@9"})) << "log1 took r0's frames";
+  flow.join("log1", "r0", t0 + 2ms, 8);
+  EXPECT_EQ(joinings(flow), (std::vector<std::string>{"r0@8", "r0@9"})) << "log1 started again: its old start is gone";
+  flow.give_up("log2");
+  EXPECT_EQ(joinings(flow), (std::vector<std::string>{"r0@8"})) << "a logger given up is not waited for";
+}
+
+// A server that gives a logger up names the first step it no longer keeps for it: the fewest steps the
+// logger has taken of any of its robots.
+TEST(LoggerFlow, TheFirstStepALoggerHasNotTaken) {
+  LoggerFlow flow(256);
+  EXPECT_EQ(flow.untaken_by("log1"), 0u) << "unknown: nothing taken";
+  flow.expect("log1", "r0", t0);
+  flow.expect("log1", "r1", t0);
+  flow.progress("log1", "r0", 500, t0);
+  flow.progress("log1", "r1", 420, t0);
+  EXPECT_EQ(flow.untaken_by("log1"), 421u);
+  flow.join("log1", "r1", t0);
+  EXPECT_EQ(flow.untaken_by("log1"), 0u) << "joined again: nothing of r1 taken";
+}
+
 }  // namespace
 }  // namespace lpz::sim

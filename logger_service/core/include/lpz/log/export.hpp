@@ -48,6 +48,7 @@ struct SourceCheck {
   uint64_t outside = 0;      // of `missing`: before the first or after the last stored step (a lost step 0)
   uint64_t while_free = 0;   // motors: steps skipped while the robot ran free (kDriverEvent): no loss
   uint64_t with_dead_driver = 0;  // motors: a killed driver's last steps (kDriverDiedEvent): not the recording's loss
+  uint64_t not_held = 0;     // lost where the server did not keep them for the logger (kNotHeldEvent): named, not missing
   uint64_t restarts = 0;     // step went backwards
   std::vector<GapRow> gaps;  // gaps the logger recorded
   // The stored steps decide: the logger's own gap counter follows the arrival order, in which a hot

@@ -119,11 +119,31 @@ struct FromStepZero {
 };
 FromStepZero parse_from_step_zero(const std::string& text);
 
+// A logger whose server stopped keeping its frames for it (gave it up after sim.logger_timeout: event
+// `logger_lost` about the logger; or never confirmed its joining) records this event of each robot
+// concerned: its step the first step no longer kept for it, its text why. kHeldAgainEvent: the server
+// waits for it again from that step (`logger_waited_for`). Frames absent in between fell out of the
+// writers' history: lost for that named cause, not MISSING.
+inline constexpr const char* kNotHeldEvent = "not_held";
+inline constexpr const char* kHeldAgainEvent = "held_again";
+struct StepRange {
+  uint64_t from = 0;
+  uint64_t to = UINT64_MAX;  // exclusive
+};
+struct HoldMark {
+  uint64_t step = 0;
+  bool held = false;  // kHeldAgainEvent; else kNotHeldEvent
+};
+// The ranges not held, from a robot's marks of one incarnation in the order recorded.
+std::vector<StepRange> not_held_ranges(const std::vector<HoldMark>& marks);
+
 // Why frames of a stream are absent (for the streams of a driver, by the
-// spans: absent_driven_steps; any other stream's are all missing):
+// spans: absent_driven_steps; any other stream's are all missing; in the
+// ranges not held: not_held):
 struct AbsentFrames {
   uint64_t while_free = 0;        // not driven: no frames were due
   uint64_t with_dead_driver = 0;  // a driver's last steps before it died: its answers cannot come any more
+  uint64_t not_held = 0;          // the server did not keep them for this logger (kNotHeldEvent)
   uint64_t missing = 0;           // driven: lost by the recording
 };
 // The frames due at every `interval`-th step (multiples of it) in steps
@@ -172,7 +192,8 @@ struct DrivenAccount {
   AbsentFrames absent;
 };
 DrivenAccount account_driven_frames(const SourceStats& stats, const std::vector<StepGap>& gaps, uint64_t server_steps,
-                                    bool from_step_zero, const std::vector<DriveSpan>& spans, uint32_t interval = 1);
+                                    bool from_step_zero, const std::vector<DriveSpan>& spans, uint32_t interval = 1,
+                                    const std::vector<StepRange>& not_held = {});
 
 // A recorded stream as the logger (at the end of its run) or `lpz_log check`
 // (from the database) knows it.
@@ -185,6 +206,7 @@ struct StreamFacts {
   uint64_t server_steps = 0;      // per-step streams: the steps the server announced at its end; 0 unknown
   bool from_step_zero = false;    // per-step streams: ours from step 0 on
   uint32_t interval = 1;          // a frame every `interval` steps (internals, poses)
+  std::vector<StepRange> not_held;  // where the server did not keep its frames for this logger (not_held_ranges)
 };
 // What the stream should hold and why the frames it lacks are absent: the
 // one rule, per kind of stream, of the logger's summary and of `lpz_log check`.
@@ -225,6 +247,7 @@ struct IncarnationBounds {
   std::vector<DriveSpan> spans;
   uint64_t server_steps = 0;
   bool from_step_zero = false;
+  std::vector<StepRange> not_held;
 };
 // account_stream over every incarnation of a stream, summed: `bounds_of` gives each one's facts.
 DrivenAccount account_incarnations(const std::string& kind, bool per_step, uint32_t interval,

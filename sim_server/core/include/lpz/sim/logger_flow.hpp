@@ -38,6 +38,16 @@ class LoggerFlow {
   // given up.
   bool join(const std::string& logger, const std::string& robot, Clock::time_point now,
             uint64_t logger_incarnation = 0);
+  // The joinings taken and not yet followed by progress of that robot, of the loggers waited for: the
+  // server confirms them (NodeStatus), and the logger makes its readers of the robot's frames only then.
+  struct Joining {
+    std::string robot;
+    uint64_t logger_incarnation = 0;
+  };
+  std::vector<Joining> joinings() const;
+  // The first step of `logger`'s robots it has not taken (the fewest steps taken of any): from there a
+  // server that gives it up no longer keeps its frames for it.
+  uint64_t untaken_by(const std::string& logger) const;
   // Gives up the loggers that took nothing for `timeout`; returns their ids.
   std::vector<std::string> give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout);
   // Gives up a logger that said it stopped (NodeStatus stopped) at once, not after a timeout. True if it
@@ -53,6 +63,7 @@ class LoggerFlow {
  private:
   struct Track {
     std::map<std::string, uint64_t> taken;  // robot id -> steps taken (newest taken + 1; 0: none yet)
+    std::map<std::string, bool> joining;    // robot id -> joined, no progress of it since
     Clock::time_point advanced;             // when it last took something
     bool given_up = false;                  // silent too long: not waited for until it moves again
     uint64_t incarnation = 0;               // the logger's start
