@@ -326,6 +326,7 @@ void LoggerService::open_reader(Stream& s) {
 void LoggerService::note_hold(const Event& e) {
   const bool lost = e.kind == "logger_lost", again = e.kind == "logger_waited_for";
   if ((!lost && !again) || e.about != config_.id) return;
+  std::size_t robots = 0;
   for (const auto& [robot, sim] : robot_sim_) {
     if (sim != e.source_id) continue;
     const auto seen = robot_incarnations_.find(robot);
@@ -333,8 +334,13 @@ void LoggerService::note_hold(const Event& e) {
     const bool ours = (seen != robot_incarnations_.end() &&
                        std::find(seen->second.begin(), seen->second.end(), e.incarnation) != seen->second.end()) ||
                       (h.cleared && h.incarnation == e.incarnation);
-    if (ours) mark_hold(robot, e.incarnation, e.step, again, e.text);
+    if (!ours) continue;
+    mark_hold(robot, e.incarnation, e.step, again, e.text);
+    ++robots;
   }
+  if (lost && robots > 0)
+    spdlog::warn("{} does not keep the frames of its {} robots for us from step {} on: {}", e.source_id, robots, e.step,
+                 e.text);
 }
 
 void LoggerService::mark_hold(const std::string& robot, uint64_t incarnation, uint64_t step, bool held,
@@ -345,7 +351,6 @@ void LoggerService::mark_hold(const std::string& robot, uint64_t incarnation, ui
     if (s->kind == "sensors") period = s->control_period;
   store_.add_event(run_, robot, step, static_cast<double>(step) * period,
                    held ? log::kHeldAgainEvent : log::kNotHeldEvent, why, incarnation);
-  if (!held) spdlog::warn("robot {}: its frames from step {} on are not kept for us: {}", robot, step, why);
 }
 
 // A robot is ready when its server has told who drives it (DriveStatus) and

@@ -324,6 +324,7 @@ class Soak:
                 if r.returncode != 0:
                     failures.append(f"lpz_log check {path} --run {run}: exit {r.returncode}\n{r.stdout}")
                 print(f"lpz_log check {os.path.basename(path)} run {run}: {verdict}")
+        print(f"recordings lacking frames a server did not keep for their logger (named, not failed): {self.not_held}")
         for f in failures:
             print("FAILED: " + f)
         if not failures:

@@ -656,7 +656,7 @@ void SimServer::wait_for_loggers() {
       resends_ += robots_.size();
       last_send = now;
     }
-    const auto lost = logger_flow_.give_up_silent(now, std::chrono::duration<double>(config_.logger_timeout));
+    const auto lost = logger_flow_.give_up_silent(now, std::chrono::duration<double>(config_.logger_timeout), step_);
     for (const auto& id : lost) {
       spdlog::warn("logger {} took no frames for {} s; going on without waiting for it (its recording will have "
                    "gaps)", id, config_.logger_timeout);

@@ -69,13 +69,19 @@ uint64_t LoggerFlow::untaken_by(const std::string& logger) const {
   return fewest;
 }
 
-std::vector<std::string> LoggerFlow::give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout) {
+std::vector<std::string> LoggerFlow::give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout,
+                                                    uint64_t published) {
   std::vector<std::string> lost;
-  for (auto& [id, track] : loggers_)
+  for (auto& [id, track] : loggers_) {
+    const bool caught_up = published > 0 && !track.taken.empty() &&
+                           std::all_of(track.taken.begin(), track.taken.end(),
+                                       [&](const auto& t) { return t.second >= published; });
+    if (caught_up) track.advanced = now;
     if (!track.given_up && now - track.advanced > timeout) {
       track.given_up = true;
       lost.push_back(id);
     }
+  }
   if (!lost.empty()) update_floor();
   return lost;
 }

@@ -207,5 +207,19 @@ TEST(LoggerFlow, TheFirstStepALoggerHasNotTaken) {
   EXPECT_EQ(flow.untaken_by("log1"), 0u) << "joined again: nothing of r1 taken";
 }
 
+// While the server waits for a joining logger, a logger that has taken every step published can take
+// nothing more: it is not silent, and not given up however long the joiner takes.
+TEST(LoggerFlow, ALoggerThatTookEverythingIsNotSilent) {
+  LoggerFlow flow(256);
+  flow.expect("log0", "r0", t0);
+  flow.progress("log0", "r0", 4999, t0);  // steps 0..4999 published, all taken
+  flow.join("log1", "r0", t0, 7);         // held at once
+  EXPECT_TRUE(flow.give_up_silent(t0 + 1500ms, 1s, 5000) == std::vector<std::string>{"log1"})
+      << "the joiner took nothing; log0 took all there was";
+  EXPECT_TRUE(flow.give_up_silent(t0 + 3000ms, 1s, 5000).empty()) << "log0 kept for as long as it is caught up";
+  EXPECT_EQ(flow.give_up_silent(t0 + 4100ms, 1s, 5200), std::vector<std::string>{"log0"})
+      << "behind what is published and silent: given up";
+}
+
 }  // namespace
 }  // namespace lpz::sim

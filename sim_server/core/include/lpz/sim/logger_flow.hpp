@@ -48,8 +48,11 @@ class LoggerFlow {
   // The first step of `logger`'s robots it has not taken (the fewest steps taken of any): from there a
   // server that gives it up no longer keeps its frames for it.
   uint64_t untaken_by(const std::string& logger) const;
-  // Gives up the loggers that took nothing for `timeout`; returns their ids.
-  std::vector<std::string> give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout);
+  // Gives up the loggers that took nothing for `timeout`; returns their ids. One that has taken every step
+  // published (`published`: the steps out so far) is not silent: it waits, as we do, for another logger
+  // (one joining, say), and is never given up for that.
+  std::vector<std::string> give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout,
+                                          uint64_t published = 0);
   // Gives up a logger that said it stopped (NodeStatus stopped) at once, not after a timeout. True if it
   // was waited for. Like a silent one, it is waited for again once it moves.
   bool give_up(const std::string& logger);
