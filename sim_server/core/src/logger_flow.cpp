@@ -30,6 +30,7 @@ bool LoggerFlow::progress(const std::string& logger, const std::string& robot, u
   auto& track = track_of(logger, logger_incarnation);
   auto& taken = track.taken[robot];
   bool again = false;
+  track.joining.erase(robot);
   if (step + 1 > taken || joins) {
     taken = std::max(taken, step + 1);
     track.advanced = now;
@@ -44,6 +45,7 @@ bool LoggerFlow::join(const std::string& logger, const std::string& robot, Clock
                       uint64_t logger_incarnation) {
   auto& track = track_of(logger, logger_incarnation);
   track.taken[robot] = 0;
+  track.joining[robot] = true;
   track.advanced = now;
   const bool again = track.given_up;
   track.given_up = false;
@@ -51,13 +53,35 @@ bool LoggerFlow::join(const std::string& logger, const std::string& robot, Clock
   return again;
 }
 
-std::vector<std::string> LoggerFlow::give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout) {
+std::vector<LoggerFlow::Joining> LoggerFlow::joinings() const {
+  std::vector<Joining> all;
+  for (const auto& [id, track] : loggers_)
+    if (!track.given_up)
+      for (const auto& [robot, joining] : track.joining) all.push_back(Joining{robot, track.incarnation});
+  return all;
+}
+
+uint64_t LoggerFlow::untaken_by(const std::string& logger) const {
+  const auto it = loggers_.find(logger);
+  if (it == loggers_.end() || it->second.taken.empty()) return 0;
+  uint64_t fewest = std::numeric_limits<uint64_t>::max();
+  for (const auto& [robot, taken] : it->second.taken) fewest = std::min(fewest, taken);
+  return fewest;
+}
+
+std::vector<std::string> LoggerFlow::give_up_silent(Clock::time_point now, std::chrono::duration<double> timeout,
+                                                    uint64_t published) {
   std::vector<std::string> lost;
-  for (auto& [id, track] : loggers_)
+  for (auto& [id, track] : loggers_) {
+    const bool caught_up = published > 0 && !track.taken.empty() &&
+                           std::all_of(track.taken.begin(), track.taken.end(),
+                                       [&](const auto& t) { return t.second >= published; });
+    if (caught_up) track.advanced = now;
     if (!track.given_up && now - track.advanced > timeout) {
       track.given_up = true;
       lost.push_back(id);
     }
+  }
   if (!lost.empty()) update_floor();
   return lost;
 }
