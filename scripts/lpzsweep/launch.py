@@ -36,7 +36,21 @@ class Outcome:
         return not self.failures
 
 
-class ProcessSet:
+class RunLogs:
+    """The logs of a run's processes in its work_dir, one `<name>.log` each."""
+
+    def log_text(self, name):
+        try:
+            with open(os.path.join(self.work_dir, name + ".log"), errors="replace") as f:
+                return f.read()
+        except OSError:
+            return ""
+
+    def error_line(self, name):
+        return error_line(self.log_text(name))
+
+
+class ProcessSet(RunLogs):
     """logger, agents, sim for one experiment file in one DDS domain; logs in work_dir. With
     `container`, one sim_server hosting the agents and the logger (--agents all --logger):
     one process, its log sim_server.log; it exits 5 when the logger found frames missing."""
@@ -112,15 +126,6 @@ class ProcessSet:
                     pass
                 p.wait()
 
-    def log_text(self, name):
-        try:
-            with open(os.path.join(self.work_dir, name + ".log"), errors="replace") as f:
-                return f.read()
-        except OSError:
-            return ""
-
-    def error_line(self, name):
-        return error_line(self.log_text(name))
 
 
 def agent_log(text, agent_id):
@@ -232,7 +237,7 @@ class Worker:
             self.proc.wait()
 
 
-class WorkerRun:
+class WorkerRun(RunLogs):
     """A run in a Worker, watched as a ProcessSet is (poll, kill, logs): one "process",
     sim_server, whose exit code is the worker's answer for the run."""
 
@@ -279,12 +284,3 @@ class WorkerRun:
         self.worker.kill()
         self._done()
 
-    def log_text(self, name):
-        try:
-            with open(os.path.join(self.work_dir, name + ".log"), errors="replace") as f:
-                return f.read()
-        except OSError:
-            return ""
-
-    def error_line(self, name):
-        return error_line(self.log_text(name))
