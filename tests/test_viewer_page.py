@@ -144,9 +144,12 @@ class LivePage(unittest.TestCase):
         step2, p2 = self.drawn_main_body()
         self.assertGreater(step2, step1)
         for step, drawn in ((step1, p1), (step2, p2)):
-            pose = lpztest.float32(recorded(self.db, "pose", self.robot, step))  # float32 on the wire
-            for axis in range(3):
-                self.assertAlmostEqual(drawn[axis], pose[axis], places=6, msg=f"step {step} axis {axis}")
+            # The page's step is its clock (the newest frame of any stream); the bodies drawn are those of the
+            # newest body-pose frame, which may be a step or two behind it while in flight: the drawn position
+            # is, to float32, the recorded pose of one of the last steps up to the one shown.
+            near = [lpztest.float32(recorded(self.db, "pose", self.robot, s)) for s in range(max(step - 3, 0), step + 1)]
+            self.assertTrue(any(all(abs(drawn[a] - pose[a]) < 1e-6 for a in range(3)) for pose in near),
+                            f"step {step}: drawn {drawn[:3]} is none of the recorded poses {[p[:3] for p in near]}")
         rec1, rec2 = (lpztest.float32(recorded(self.db, "pose", self.robot, s)) for s in (step1, step2))
         recorded_move = [rec2[i] - rec1[i] for i in range(3)]
         drawn_move = [p2[i] - p1[i] for i in range(3)]
