@@ -12,6 +12,10 @@ namespace lpz::logger {
 
 using namespace std::chrono_literals;
 
+// An agent's motors or internals that stopped coming for this long (an agent frozen, or gone before its server
+// noticed) hold a robot's recording progress back no more.
+constexpr auto kAgentSilence = 1s;
+
 
 // One recorded stream of frames (a robot's sensors or motors, an agent's internals).
 struct LoggerService::Stream {
@@ -38,6 +42,8 @@ struct LoggerService::Stream {
   std::optional<uint64_t> last_step;  // newest step taken (sensors and motors) of the newest incarnation, for RecordProgress
   std::vector<uint64_t> incarnations;  // of its server, in the order first seen
   Clock::time_point last_taken{};     // when a frame was last taken
+  Clock::time_point opened_at{};      // when its reader was made
+  Clock::time_point incarnation_at{};  // when the first frame of the newest incarnation was taken
 };
 
 // How far a robot's recording has come: to the servers, which wait when we lag.
@@ -316,6 +322,7 @@ void LoggerService::open_reader(Stream& s) {
   if (s.kind == log::kBodiesKind || s.kind == log::kWorldBodiesKind)
     s.bodies = participant_.create_reader<BodyPoses>(s.topic, qos::frame_reader(), signal_);
   s.opened = true;
+  s.opened_at = Clock::now();
   --unopened_;
 }
 
@@ -415,6 +422,7 @@ bool LoggerService::only_local_writers() const {
 void LoggerService::took(Stream& s, uint64_t step, uint64_t incarnation) {
   if (std::find(s.incarnations.begin(), s.incarnations.end(), incarnation) == s.incarnations.end()) {
     s.incarnations.push_back(incarnation);
+    s.incarnation_at = Clock::now();
     s.last_step.reset();
     s.sensor_times.clear();  // a restarted server's steps begin again
   }
@@ -561,13 +569,14 @@ void LoggerService::publish_progress() {
     bool incomplete = false;
     auto hold = [&](const Stream& s) {
       const bool poses = s.kind == "pose" || s.kind == log::kBodiesKind || s.kind == log::kWorldBodiesKind;
+      const bool agents = s.kind == "motors" || s.kind == "internals";  // the sim's own streams come with the sensors
       // Nothing of this incarnation taken yet (a frame of an earlier one tells nothing of it).
       if (!s.last_step || s.incarnations.empty() || s.incarnations.back() != incarnation) {
         incomplete = incomplete || (poses && from_zero && pose_interval_[robot] > 0);
+        if (agents) hold_for_first_frame(s, robot, incarnation, *sensors, now, step, incomplete);
         return;
       }
-      const bool agents = s.kind == "motors" || s.kind == "internals";  // the sim's own streams come with the sensors
-      if (agents && now - s.last_taken > 1s) return;
+      if (agents && now - s.last_taken > kAgentSilence) return;
       const uint32_t interval = poses ? pose_interval : std::max<uint32_t>(s.interval, 1);
       step = std::min(step, *s.last_step + interval - 1);
     };
@@ -584,6 +593,28 @@ void LoggerService::publish_progress() {
     progress_writer_.write(RecordProgress{config_.id, robot, step, incarnation, incarnation_, false});
     p = Progress{step, true, now, incarnation};
   }
+}
+
+// The driver's first motors or internals of a span may be lost on the way and wait for a repair: until it
+// came the robot's progress stays before it (as long as an agent may be silent), else the server would run
+// on and the frame would fall out of the agent's history. It is due at the driver's span's first step (the
+// internals at the next multiple of their interval).
+void LoggerService::hold_for_first_frame(const Stream& s, const std::string& robot, uint64_t incarnation,
+                                         const Stream& sensors, Clock::time_point now, uint64_t& step,
+                                         bool& incomplete) const {
+  if (s.kind == "internals" && s.interval == 0) return;  // an agent that publishes none
+  if (now - std::max(s.opened_at, sensors.incarnation_at) > kAgentSilence) return;
+  const auto spans = drive_spans_.find({robot, incarnation});
+  if (spans == drive_spans_.end() || spans->second.empty()) return;
+  const log::DriveSpan& span = spans->second.back();
+  const auto driver = driver_.find(robot);
+  if (!span.driven || driver == driver_.end() || span.driver != driver->second) return;
+  uint64_t due = span.from;
+  if (s.kind == "internals") due = (due + s.interval - 1) / s.interval * s.interval;
+  if (due == 0)
+    incomplete = true;
+  else
+    step = std::min(step, due - 1);
 }
 
 // The streams that hold a robot's progress back, by the robot (its world's bodies too), so that publishing

@@ -100,6 +100,8 @@ class LoggerService {
   void note_sim(const NodeStatus& s);
   bool announce_readiness();
   void publish_progress();
+  void hold_for_first_frame(const Stream& s, const std::string& robot, uint64_t incarnation, const Stream& sensors,
+                            Clock::time_point now, uint64_t& step, bool& incomplete) const;
   void index_paced_streams();
   bool sims_stopped() const;
   bool only_local_writers() const;
