@@ -767,6 +767,8 @@ LoggerSummary LoggerService::summarize() {
       } else if (poses) {
         for (const auto& pr : pose_robots) b.from_step_zero = b.from_step_zero || from_start_of(pr, incarnation).sensors;
         b.server_steps = server_steps_of(pose_sim, incarnation);
+      } else if (internals) {
+        b.from_step_zero = from_start_of(robot, incarnation).motors;  // ready with the driver before the start
       }
       const auto marks = hold_marks_.find({robot, incarnation});
       if (marks != hold_marks_.end()) b.not_held = log::not_held_ranges(marks->second);

@@ -107,9 +107,10 @@ CheckReport check(const Reader& reader, int64_t run) {
           b.spans = spans_of(incarnation);
           b.not_held = not_held(events, source.kind == "internals" ? source.robot : source.name, incarnation);
           if (!with_bounds) return b;
-          const auto known = stream_bounds(events, source.name, incarnation);
+          const bool internals = source.kind == "internals";
+          const auto known = stream_bounds(events, internals ? source.robot : source.name, incarnation);
           b.server_steps = known.server_steps;
-          b.from_step_zero = source.kind == "motors" ? known.motors_from_zero : known.sensors_from_zero;
+          b.from_step_zero = source.kind == "motors" || internals ? known.motors_from_zero : known.sensors_from_zero;
           return b;
         };
       };

@@ -793,8 +793,10 @@ uint64_t expected_frames(const SourceStats& stats, uint64_t server_steps, bool f
 DrivenAccount account_stream(const StreamFacts& s) {
   if (s.kind == "motors" && s.per_step && !s.spans.empty())
     return account_driven_frames(s.stats, s.gaps, s.server_steps, s.from_step_zero, s.spans, 1, s.not_held);
+  // An agent's internals are due at every interval-th step it drives: between those held, and before the first
+  // one if the logger was there from step 0 (after the last, the agent may have ended before its server).
   if (s.kind == "internals" && !s.spans.empty())
-    return account_driven_frames(s.stats, s.gaps, 0, false, s.spans, s.interval, s.not_held);
+    return account_driven_frames(s.stats, s.gaps, 0, s.from_step_zero, s.spans, s.interval, s.not_held);
   DrivenAccount account;
   account.expected =
       s.per_step ? expected_frames(s.stats, s.server_steps, s.from_step_zero, s.interval) : s.stats.expected();

@@ -738,6 +738,24 @@ TEST(StreamAccount, AnAgentsInternalsAreDueWhileItDrivesAtItsInterval) {
   EXPECT_EQ(without_spans.absent.missing, 100u) << "without the driver's spans the gap is missing";
 }
 
+TEST(StreamAccount, AnAgentsFirstInternalsAreDueIfTheLoggerWasReadyWithItsDriverBeforeTheStart) {
+  // Every 2nd step from 6 on: the frames of steps 0, 2 and 4 never came.
+  MotorStream m;
+  SequenceTracker tracker(2);
+  StepGapFinder held(2);
+  for (uint64_t k = 6; k < 100; k += 2) tracker.observe(k), held.observe(k);
+  m.stats = held.bounded(tracker.stats());
+  m.gaps = held.gaps();
+  const std::vector<DriveSpan> from_start{{0, true, false, "a"}};
+  EXPECT_EQ(account_stream(facts("internals", m, false, from_start, 0, true, 2)).absent.missing, 3u);
+  EXPECT_EQ(account_stream(facts("internals", m, false, from_start, 0, false, 2)).absent.missing, 0u)
+      << "a logger that joined later knows nothing of what came before its first frame";
+  const std::vector<DriveSpan> attached_later{{0, false, false, ""}, {4, true, false, "a"}};
+  const auto later = account_stream(facts("internals", m, false, attached_later, 0, true, 2));
+  EXPECT_EQ(later.absent.missing, 1u) << "step 4 only: the agent drove from there";
+  EXPECT_EQ(later.absent.while_free, 2u);
+}
+
 TEST(StreamAccount, OtherStreamsAreDueFromTheirFirstFrameToTheirLast) {
   const auto a = account_stream(facts("pose", motor_stream(10, 59, {20, 21}), false, {}, 100, true));
   EXPECT_EQ(a.expected, 50u) << "not per step: neither step 0 nor the server's end count";

@@ -204,7 +204,7 @@ struct StreamFacts {
   bool per_step = false;          // a robot's sensors, motors or poses: a frame every step (every `interval`) of its known server
   std::vector<DriveSpan> spans;   // a driver's stream: the robot's spans (motors), its agent's (internals)
   uint64_t server_steps = 0;      // per-step streams: the steps the server announced at its end; 0 unknown
-  bool from_step_zero = false;    // per-step streams: ours from step 0 on
+  bool from_step_zero = false;    // per-step streams: ours from step 0 on; internals: ready with the driver before the start
   uint32_t interval = 1;          // a frame every `interval` steps (internals, poses)
   std::vector<StepRange> not_held;  // where the server did not keep its frames for this logger (not_held_ranges)
 };
