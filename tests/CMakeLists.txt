@@ -111,8 +111,7 @@ lpz_process_test(netem_outage_cyclone test_netem.LossyLink.test_outage_cyclone)
 lpz_process_test(netem_outage_fastdds test_netem.LossyLink.test_outage_fastdds)
 lpz_process_test(netem_far_logger_body_poses test_netem.LossyLink.test_far_logger_takes_every_body_pose TIMEOUT 200)
 lpz_process_test(netem_outage_mixed test_netem.LossyLink.test_outage_mixed)
-# LossyLink.test_outage_mixed_far_logger is not here: a Cyclone logger behind the outage sometimes loses the
-# Fast DDS sim for good (docs/robustness.md).
+lpz_process_test(netem_outage_mixed_far_logger test_netem.LossyLink.test_outage_mixed_far_logger)
 # A laptop that sleeps: an agent, then the sim, stopped for 2 s and continued (loopback).
 lpz_process_test(sleep_agent_fastdds test_sleep.Sleep.test_agent_sleeps_fastdds)
 lpz_process_test(sleep_agent_cyclone test_sleep.Sleep.test_agent_sleeps_cyclone)

@@ -157,12 +157,11 @@ class LossyLink(TwoHostsTest):
 
     def test_outage_mixed(self):
         # A Fast DDS reader (the sim) timing a Cyclone writer (the agent): Cyclone's liveliness messages. The
-        # far logger speaks the sim's vendor here; across vendors see the next test.
+        # far logger speaks the sim's vendor here, the agent's in the next test.
         self.check_outage("fastdds", "cyclone", logger_dds="fastdds")
 
     def test_outage_mixed_far_logger(self):
-        # Not in ctest: a Cyclone logger behind the outage sometimes hears nothing more of the Fast DDS sim once
-        # the link is back (docs/robustness.md, known limits).
+        # The far logger on the agent's vendor: a Cyclone logger must hear the Fast DDS sim again after the outage.
         self.check_outage("fastdds", "cyclone")
 
     def check_outage(self, sim_dds, agent_dds, seconds=2, logger_dds=None):

@@ -214,10 +214,12 @@ std::string domain_config(const NetworkProfile& net) {
   xml << "</Interfaces><AllowMulticast>false</AllowMulticast></General>"
       << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
       << "<MaxAutoParticipantIndex>99</MaxAutoParticipantIndex>"
-      // Cyclone's automatic liveliness rides on its participant lease (10 s by
-      // default): a Fast DDS reader would notice a killed Cyclone writer only
-      // then. 0.8 s keeps that under a second in mixed setups too.
-      << "<LeaseDuration>0.8s</LeaseDuration><Peers>";
+      // The participant lease of Fast DDS's participants too (5 s): a peer cut off
+      // for less (a pulled cable, a dropped WiFi) is not forgotten, so nothing has
+      // to be discovered again when it is back; a Fast DDS sim that forgot a Cyclone
+      // logger did not always learn its readers again. A dead driver is noticed by
+      // its motor writer's own lease (manual by topic, 500 ms), not by this one.
+      << "<LeaseDuration>5s</LeaseDuration><Peers>";
   if (net.kind == NetworkProfile::Kind::local)
     xml << "<Peer address=\"127.0.0.1\"/>";
   else
