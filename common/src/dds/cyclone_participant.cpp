@@ -219,7 +219,10 @@ std::string domain_config(const NetworkProfile& net) {
       // to be discovered again when it is back; a Fast DDS sim that forgot a Cyclone
       // logger did not always learn its readers again. A dead driver is noticed by
       // its motor writer's own lease (manual by topic, 500 ms), not by this one.
-      << "<LeaseDuration>5s</LeaseDuration><Peers>";
+      // Cyclone announces a participant at 4/5 of its lease unless told to do it
+      // sooner: twice a second, as it did with the shorter lease, so that a peer
+      // that starts late (or lost a handshake message) learns of us as fast.
+      << "<LeaseDuration>5s</LeaseDuration><SPDPInterval>0.5s</SPDPInterval><Peers>";
   if (net.kind == NetworkProfile::Kind::local)
     xml << "<Peer address=\"127.0.0.1\"/>";
   else
