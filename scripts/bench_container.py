@@ -19,6 +19,7 @@ change in the machine's load hits both alike:
 The process-per-component way of the same run is shown for reference.
 
     scripts/bench_container.py [--repeat 3] [--steps 3000] [--sweep-runs 8] [--robots 50] [--kinds] [--sweep-only]
+                               [--default-metrics]
 """
 
 import argparse
@@ -154,7 +155,8 @@ def measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost):
     runs it by default (worker mode), then in container mode, each with the tool's default jobs."""
     rows["b2"].append(bound(args.build, 1, seconds, count=2, runs=max(args.sweep_runs // 2, 1), whole=b2_whole))
     for mode, key in (("worker", "sweep"), ("container", "sweep_container")):
-        m = sweep_bench.measure(args.build, mode, args.sweep_runs, args.steps, "TwoWheeled", folder, jobs=0)
+        m = sweep_bench.measure(args.build, mode, args.sweep_runs, args.steps, "TwoWheeled", folder, jobs=0,
+                                metrics=None if args.default_metrics else ("mean_abs_motor",))
         rows[key].append(m.rate)
         rows[key + "_cpu"].append(m.cpu)
         jobs[mode] = m.jobs
@@ -171,6 +173,8 @@ def main():
     ap.add_argument("--many-steps", type=int, default=600)
     ap.add_argument("--kinds", action="store_true", help="first the bound of every robot kind (lpz_compute_bound)")
     ap.add_argument("--sweep-only", action="store_true", help="only the sweep's cases")
+    ap.add_argument("--default-metrics", action="store_true",
+                    help="the sweep computes the sweep tool's default metrics (the four means), not only mean_abs_motor")
     ap.add_argument("--middleware-too", action="store_true",
                     help="the one-process cases also with LPZ_INPROC=0 (the middleware delivers within the process)")
     args = ap.parse_args()

@@ -23,7 +23,7 @@ from lpztest import BUILD_DIR, SOURCE_DIR, ProcessTest, test_folder
 SCRIPTS = os.path.join(SOURCE_DIR, "scripts")
 SWEEP = os.path.join(SCRIPTS, "sweep.py")
 sys.path.insert(0, SCRIPTS)
-from lpzsweep import metrics, paths, results, spec  # noqa: E402
+from lpzsweep import metrics, paths, recording, results, spec  # noqa: E402
 
 METRIC_COLUMNS = ["mean_abs_motor", "mean_abs_sensor", "model_error", "speed", "t_motor"]
 
@@ -462,6 +462,55 @@ class Metrics(SweepTest):
         series.pose = None  # the estimate from the wheel sensors
         wheels = np.mean(series.get("speed")[1])
         self.assertAlmostEqual(wheels, float(row["speed"]), delta=0.05 * wheels)
+
+    def test_recording_checked_and_read_in_part_gives_the_table(self):
+        """The metrics read only the columns they need and count the internals' steps in SQLite: from a
+        copy of a run's recording they are the table's, exactly; a lost or a doubled internals frame is
+        still found, and named."""
+        doc = sweep_doc({"agents[0].controller.params.epsC": [0.1]}, [1], steps=300)
+        path = self.write_sweep(doc)
+        out = os.path.join(self.tmp, "out")
+        self.run_sweep(path, out)
+        (row,) = self.table(out)
+        config = spec.load(path).runs[0].config
+        db = os.path.join(self.tmp, "copy.sqlite")
+        with sqlite3.connect(os.path.join(out, row["run_id"], "run.sqlite")) as src, sqlite3.connect(db) as dst:
+            src.backup(dst)
+        values = metrics.compute(db, config, doc["metrics"])
+        for column in metrics.columns(doc["metrics"]):
+            self.assertEqual(metrics.format_value(values[column]), row[column], column)
+        self.assertEqual(metrics.compute(db, config, ["mean_abs_motor"])["mean_abs_motor"], values["mean_abs_motor"])
+        with sqlite3.connect(db) as con:
+            con.execute('delete from "internals_sox0" where step = 7')
+        with self.assertRaisesRegex(metrics.IncompleteRecording, r"internals sox0 has 299 of 300 frames "
+                                                                 r"\(missing steps 7\)"):
+            metrics.compute(db, config, ["mean_abs_motor"])
+        with sqlite3.connect(db) as con:  # 300 frames again, but step 9 twice and no step 8
+            con.execute('update "internals_sox0" set step = 7 where step = 8')
+            con.execute('insert into "internals_sox0" select * from "internals_sox0" where step = 9')
+        with self.assertRaisesRegex(metrics.IncompleteRecording, r"missing steps 8\)"):
+            metrics.compute(db, config, ["mean_abs_motor"])
+
+    def test_steps_counted_in_sqlite(self):
+        """recording.has_steps: exactly the multiples of the interval below the end, each once."""
+        db = os.path.join(self.tmp, "steps.sqlite")
+        with sqlite3.connect(db) as con:
+            con.execute("create table sources(id integer, kind text, name text, table_name text)")
+            con.execute("insert into sources values (1, 'internals', 'a', 'internals_a')")
+            con.execute("create table internals_a(step integer, sim_time real)")
+        def has(steps, stop, interval):
+            with sqlite3.connect(db) as con:
+                con.execute("delete from internals_a")
+                con.executemany("insert into internals_a values (?, 0)", [(s,) for s in steps])
+            return recording.has_steps(db, "internals", "a", stop, interval)
+        self.assertTrue(has([0, 2, 4], 6, 2))
+        self.assertTrue(has([4, 0, 2], 5, 2))  # in any order; 5: the last multiple below is 4
+        self.assertFalse(has([0, 1, 4], 6, 2))  # as many, from 0 to 4, but 1 is no multiple of 2
+        self.assertFalse(has([0, 2, 2, 4], 6, 2))
+        self.assertFalse(has([0, 2], 6, 2))
+        self.assertFalse(has([], 6, 2))
+        self.assertTrue(has(range(300), 300, 1))
+        self.assertFalse(recording.has_steps(db, "internals", "b", 6, 2))  # no such source
 
 
 if __name__ == "__main__":

@@ -29,8 +29,8 @@ ROBOTS = {
 }
 
 
-def bench_sweep_file(folder, robot, steps, runs):
-    """A sweep of `runs` seeds of Sox driving one robot."""
+def bench_sweep_file(folder, robot, steps, runs, metrics=("mean_abs_motor",)):
+    """A sweep of `runs` seeds of Sox driving one robot; `metrics` None: the sweep tool's default ones."""
     entry = ROBOTS[robot]
     base = {
         "experiment": {"name": "bench", "seed": 1, "steps": steps, "domain": 0},
@@ -41,18 +41,19 @@ def bench_sweep_file(folder, robot, steps, runs):
                     "internals_interval": 1}],
         "logger": {"id": "log0", "database": "run.sqlite"},
     }
-    doc = {"name": f"bench{runs}", "base": base, "seeds": {"count": runs, "start": 1},
-           "metrics": ["mean_abs_motor"], "timeout": 900}
+    doc = {"name": f"bench{runs}", "base": base, "seeds": {"count": runs, "start": 1}, "timeout": 900}
+    if metrics is not None:
+        doc["metrics"] = list(metrics)
     path = os.path.join(folder, f"bench{runs}.yaml")
     with open(path, "w") as f:
         yaml.safe_dump(doc, f, sort_keys=False)
     return path
 
 
-def measure(build_dir, mode, runs, steps, robot, folder, jobs=None):
+def measure(build_dir, mode, runs, steps, robot, folder, jobs=None, metrics=("mean_abs_motor",)):
     """`jobs`: runs at the same time (default: all `runs`; 0: the sweep tool's default for the mode).
     The Measurement's `cpu`: CPU seconds of the sweep's processes and this one, per run."""
-    sweep = spec.load(bench_sweep_file(folder, robot, steps, runs))
+    sweep = spec.load(bench_sweep_file(folder, robot, steps, runs, metrics))
     out = tempfile.mkdtemp(prefix=f"{mode}{runs}_", dir=folder)  # fresh: a finished sweep would only resume
     sched = scheduler.Scheduler(sweep, out, build_dir, jobs=runs if jobs is None else jobs or None, mode=mode,
                                 stream=open(os.devnull, "w"))

@@ -27,12 +27,13 @@ import math
 
 import numpy as np
 
-from .recording import read_source, read_steps
+from .recording import connect, has_steps, read_source, read_steps
 
 METRIC_NAMES = ("mean_abs_motor", "mean_abs_sensor", "model_error", "speed")
 SERIES_NAMES = ("abs_motor", "abs_sensor", "model_error", "speed")
 SERIES_OF_METRIC = {"mean_abs_motor": "abs_motor", "mean_abs_sensor": "abs_sensor",
                     "model_error": "model_error", "speed": "speed"}
+SERIES_OF_SENSORS = ("abs_sensor", "model_error", "speed")  # the series that read the sensors' values
 
 WHEELS = {  # kind: (sensor names, wheel radius [m], default max speed [rad/s]), docs/simulator.md
     "TwoWheeled": (("wheel_left", "wheel_right"), 0.255, 12.0),
@@ -63,17 +64,22 @@ def columns(metrics):
 
 def compute(db, config, metrics):
     robot, agent = primary_ids(config)
-    series = Series(db, robot, agent, robot_entry(config, robot))
-    check_complete(series, config, robot, agent)
-    values = {}
-    for m in metrics:
-        if isinstance(m, str):
-            values[m] = _mean(series.get(SERIES_OF_METRIC[m])[1])
-            if m in ("speed", "model_error"):
-                values[m + "_from"] = series.origin[m]
-        else:
-            values[m["name"]] = time_to_exceed(*series.get(m["series"]), m["above"], m["window"])
-    return values
+    wanted = [SERIES_OF_METRIC[m] if isinstance(m, str) else m["series"] for m in metrics]
+    series = Series(db, robot, agent, robot_entry(config, robot),
+                    sensor_values=any(w in SERIES_OF_SENSORS for w in wanted))
+    try:
+        check_complete(series, config, robot, agent)
+        values = {}
+        for m in metrics:
+            if isinstance(m, str):
+                values[m] = _mean(series.get(SERIES_OF_METRIC[m])[1])
+                if m in ("speed", "model_error"):
+                    values[m + "_from"] = series.origin[m]
+            else:
+                values[m["name"]] = time_to_exceed(*series.get(m["series"]), m["above"], m["window"])
+        return values
+    finally:
+        series.close()
 
 
 def check_complete(series, config, robot, agent):
@@ -85,9 +91,13 @@ def check_complete(series, config, robot, agent):
     expected = np.arange(steps)
     for kind, got in (("sensors", series.sensor_steps), ("motors", series.motor_steps)):
         _expect(kind, robot, got, expected)
-    internal_steps = series.internal_steps()
+    if agent is None:
+        return
+    interval = int(config["agents"][0].get("internals_interval", 1) or 1)
+    if series.has_internal_steps(steps, interval):
+        return
+    internal_steps = series.internal_steps()  # read to say which are missing (or None: no internals)
     if internal_steps is not None:
-        interval = int(config["agents"][0].get("internals_interval", 1) or 1)
         _expect("internals", agent, internal_steps, np.arange(0, steps, interval))
 
 
@@ -138,40 +148,61 @@ def _mean(values):
     return float(values.mean()) if values.size else None
 
 
-class Series:
-    """The per-step series of one robot and its agent; (times, values) each."""
+def _no_channel(name):
+    return False
 
-    def __init__(self, db, robot, agent, entry):
-        sensors = read_source(db, "sensors", robot)
-        motors = read_source(db, "motors", robot)
+
+def _model_channel(name):
+    return name.startswith(("A[", "S[", "b[", "B["))
+
+
+class Series:
+    """The per-step series of one robot and its agent; (times, values) each. sensor_values=False:
+    the sensors' values are not read (x and sensor_names stay unset), for series that need none."""
+
+    def __init__(self, db, robot, agent, entry, sensor_values=True):
+        self._db = connect(db)  # one connection for all of its reads
+        sensors = read_source(self._db, "sensors", robot, keep=None if sensor_values else _no_channel)
+        motors = read_source(self._db, "motors", robot)
         if sensors is None or motors is None or not len(sensors.steps) or not len(motors.steps):
+            self.close()
             raise MetricError(f"the recording {db} has no sensor or motor frames of robot '{robot}'")
         self.entry = entry
         # The internals and poses are read when a metric needs them (the widest tables of a recording).
-        self._db, self._agent, self._robot = db, agent, robot
+        self._agent, self._robot = agent, robot
         self.sensor_steps, self.motor_steps = sensors.steps, motors.steps
         steps = np.intersect1d(sensors.steps, motors.steps)
         self.steps = steps
         self.times = sensors.times[np.searchsorted(sensors.steps, steps)]
-        self.x = sensors.values[np.searchsorted(sensors.steps, steps)]
+        if sensor_values:
+            self.x = sensors.values[np.searchsorted(sensors.steps, steps)]
+            self.sensor_names = sensors.names
         self.y = motors.values[np.searchsorted(motors.steps, steps)]
-        self.sensor_names = sensors.names
         self.origin = {}
         self._cache = {}
 
+    def close(self):
+        self._db.close()
+
     @functools.cached_property
     def internals(self):
-        return read_source(self._db, "internals", self._agent) if self._agent else None
+        """The internals of the controller's model (A, S, b or B: what model_error reads), the others unread."""
+        return read_source(self._db, "internals", self._agent, keep=_model_channel) if self._agent else None
 
     @functools.cached_property
     def pose(self):
-        return read_source(self._db, "pose", self._robot)
+        """The pose's planar velocity (vx, vy: what the speed reads), the other channels unread."""
+        return read_source(self._db, "pose", self._robot, keep=lambda name: name in ("vx", "vy"))
 
     def internal_steps(self):
         """The steps of the agent's internals (without reading their values), or None."""
         if "internals" in self.__dict__:
             return self.internals.steps if self.internals is not None else None
         return read_steps(self._db, "internals", self._agent) if self._agent else None
+
+    def has_internal_steps(self, stop, interval):
+        """Whether the agent's internals are there at exactly the steps 0, interval, ... below stop (SQLite counts)."""
+        return bool(self._agent) and has_steps(self._db, "internals", self._agent, stop, interval)
 
     def get(self, name):
         if name not in self._cache:

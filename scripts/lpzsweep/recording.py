@@ -3,6 +3,7 @@
 recording of a batch (one logger for many worlds) into one file per run that
 looks as if the run had been recorded alone."""
 
+import contextlib
 import json
 import os
 import re
@@ -27,17 +28,41 @@ class Source:
         return self.values[:, self.names.index(name)]
 
 
-def read_source(db, kind, name):
-    """The frames of `kind:name` ordered by step, or None if the recording has no such source."""
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+def connect(db):
+    """A read-only connection to the recording at `db`."""
+    return sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+
+
+@contextlib.contextmanager
+def _connection(db):
+    """`db`: a recording's path (opened for the call) or an open connection (left open)."""
+    if isinstance(db, sqlite3.Connection):
+        yield db
+        return
+    con = connect(db)
     try:
-        row = con.execute("select id, table_name from sources where kind=? and name=? order by id desc limit 1",
-                          (kind, name)).fetchone()
+        yield con
+    finally:
+        con.close()
+
+
+def _source_row(con, kind, name):
+    return con.execute("select id, table_name from sources where kind=? and name=? order by id desc limit 1",
+                       (kind, name)).fetchone()
+
+
+def read_source(db, kind, name, keep=None):
+    """The frames of `kind:name` ordered by step, or None if the recording has no such source.
+    keep: which channels to read (a test of the channel's name; default all); the others are
+    left out of the Source (reading fewer columns of a wide source is what saves time)."""
+    with _connection(db) as con:
+        row = _source_row(con, kind, name)
         if row is None:
             return None
         source_id, table = row
         channels = con.execute("select name, table_name, column_name from channels where source_id=? "
                                "order by position", (source_id,)).fetchall()
+        channels = [c for c in channels if keep is None or keep(c[0])]
         names = [c[0] for c in channels]
         parts = sorted({c[1] for c in channels} - {table})
         frames = _read_table(con, table, [c[2] for c in channels if c[1] == table])
@@ -46,24 +71,32 @@ def read_source(db, kind, name):
         for part in parts:  # continuation tables of very wide sources share the rowid
             values.append(_read_table(con, part, [c[2] for c in channels if c[1] == part])[:, 2:])
         values = np.hstack(values) if values[0].size or len(values) > 1 else values[0]
-    finally:
-        con.close()
     order = np.argsort(steps, kind="stable")
     return Source(names, steps[order].astype(np.int64), times[order], values[order])
 
 
 def read_steps(db, kind, name):
     """The steps of `kind:name` in increasing order (its values unread), or None if there is no such source."""
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    try:
-        row = con.execute("select table_name from sources where kind=? and name=? order by id desc limit 1",
-                          (kind, name)).fetchone()
+    with _connection(db) as con:
+        row = _source_row(con, kind, name)
         if row is None:
             return None
-        steps = con.execute(f"select step from {_quote(row[0])} order by step").fetchall()
-    finally:
-        con.close()
+        steps = con.execute(f"select step from {_quote(row[1])} order by step").fetchall()
     return np.array([s for (s,) in steps], dtype=np.int64)
+
+
+def has_steps(db, kind, name, stop, interval=1):
+    """Whether `kind:name` has a frame at each step 0, interval, 2 interval, ... below `stop` and at no other,
+    each once: answered by SQLite without reading the frames (False too if there is no such source)."""
+    with _connection(db) as con:
+        row = _source_row(con, kind, name)
+        if row is None:
+            return False
+        got = con.execute(f"select count(*), count(distinct step), min(step), max(step), sum(step % ? != 0) "
+                          f"from {_quote(row[1])}", (interval,)).fetchone()
+    n = len(range(0, stop, interval))
+    # n distinct multiples of the interval from 0 to (n - 1) x interval: exactly those steps.
+    return n > 0 and got == (n, n, 0, (n - 1) * interval, 0)
 
 
 def _read_table(con, table, columns):

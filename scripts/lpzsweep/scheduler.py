@@ -14,6 +14,9 @@ from collections import deque
 from . import build, domains, launch, metrics, recording, results, spec
 
 POLL = 0.05  # [s]
+# The results table is rewritten whole: at every run's end that cost a sweep of thousands of runs more
+# than the runs' metrics (7 ms for 1000 rows). While runs end it is rewritten at most this often, and at the end.
+TABLE_EVERY = 1.0  # [s]
 # Default jobs per core: a run in one process mostly waits while it starts and ends (process start,
 # the recording's commits and syncs), so more runs than cores keep the cores busy (docs/sweeps.md).
 JOBS_PER_CORE = {"container": 4, "worker": 2}
@@ -86,6 +89,7 @@ class Scheduler:
         self.metric_columns = metrics.columns(sweep.metrics)
         self.workers = []  # worker mode: the sim_server workers, each with its domain
         self.idle = []     # those without a run
+        self.table_written = None  # time.monotonic() of the table's last rewrite
 
     def run_dir(self, run):
         return os.path.join(self.out_dir, run.run_id)
@@ -176,8 +180,8 @@ class Scheduler:
                 if worker.exited() == 0:
                     os.remove(worker.log_path)
             self.workers, self.idle = [], []
+            self.write_table()  # every finished run, also when interrupted
         progress.show(*self._counts(), 0, 0, force=True)
-        self.write_table()
         try:
             os.rmdir(self.scratch)  # only if empty: scratch of the batches
         except OSError:
@@ -284,7 +288,8 @@ class Scheduler:
             progress.finished_here += 1
         if unit.batched:
             shutil.rmtree(unit.work_dir, ignore_errors=True)
-        self.write_table()
+        if self.table_written is None or time.monotonic() - self.table_written >= TABLE_EVERY:
+            self.write_table()
         return retry
 
     def _may_retry(self, runs):
@@ -336,6 +341,7 @@ class Scheduler:
         return results.status_record(run, True, wall, "", values), False
 
     def write_table(self):
+        self.table_written = time.monotonic()
         if self.table is None:
             return
         records = [self.records[r.run_id] for r in self.runs if r.run_id in self.records]
