@@ -15,6 +15,7 @@ using namespace std::chrono_literals;
 // An agent's motors or internals that stopped coming for this long (an agent frozen, or gone before its server
 // noticed) hold a robot's recording progress back no more.
 constexpr auto kAgentSilence = 1s;
+constexpr auto kTakePeriod = 1ms;  // see record_until_stopped
 
 
 // One recorded stream of frames (a robot's sensors or motors, an agent's internals).
@@ -665,13 +666,21 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
   Clock::time_point last_progress{}, last_readiness{};
   uint64_t total = 0, total_at_progress = 0;
   bool readiness_due = true;
+  bool took = false;  // the last wake-up took frames
+  auto woke = Clock::now();
   for (;;) {
     if (stop) {
       const auto now = Clock::now();
       if (!stop_requested_at) stop_requested_at = now;
       if (now - last_data > config_.drain_quiet || now - *stop_requested_at > config_.stop_grace) break;
     }
+    // While frames come, wake at most every kTakePeriod: a fast lockstep run publishes a step every few
+    // tens of microseconds, and a wake-up per step cost the stepping thread a futex wake and both threads a
+    // context switch per step (a tenth of a short run's CPU time). The frames wait in our readers (keep
+    // all) and the server runs on meanwhile, up to its window of steps ahead of our progress.
+    if (took && !stop) std::this_thread::sleep_until(woke + kTakePeriod);
     signal_->wait(stop ? 20ms : 50ms);
+    woke = Clock::now();
     if (discover()) readiness_due = true;
     clear_robots();
     open_streams();
@@ -693,6 +702,7 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
       last_readiness = now;
     }
     if (n > 0) last_data = now;
+    took = n > 0;
     if (now - last_flush > 250ms) {
       store_.flush();
       last_flush = now;
