@@ -159,6 +159,7 @@ def measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost):
                                 metrics=None if args.default_metrics else ("mean_abs_motor",))
         rows[key].append(m.rate)
         rows[key + "_cpu"].append(m.cpu)
+        rows[key + "_tool_cpu"].append(m.tool_cpu)
         jobs[mode] = m.jobs
         lost += [f"sweep ({mode})"] * (m.retries + m.failed)
 
@@ -191,7 +192,7 @@ def main():
                             "b2", "sweep", "bm", "many_loop", "many_whole", "many_startup", "values_one",
                             "values_many", "mw_loop", "mw_sweep", "mw_many_loop", "b1_cpu", "one_cpu",
                             "one_thread_cpu", "bm_cpu", "many_cpu", "many_thread_cpu", "sweep_container",
-                            "sweep_cpu", "sweep_container_cpu")}
+                            "sweep_cpu", "sweep_container_cpu", "sweep_tool_cpu", "sweep_container_tool_cpu")}
     b2_whole = {"rate": [], "cpu": []}
     jobs = {}
     lost = []
@@ -277,7 +278,8 @@ def main():
     # cores must compute per run, which depends far less on the load than wall-clock rates.
     print(f"CPU per run of the sweep (median): whole-run bound {1e3 * median(b2_whole['cpu']):.0f} ms; worker mode "
           f"{1e3 * med['sweep_cpu']:.0f} ms, container mode {1e3 * med['sweep_container_cpu']:.0f} ms (its processes "
-          f"and the sweep tool)")
+          f"and the sweep tool; the tool alone {1e3 * med['sweep_tool_cpu']:.0f} and "
+          f"{1e3 * med['sweep_container_tool_cpu']:.0f} ms)")
     if args.sweep_only:
         print(f"load average {os.getloadavg()[0]:.1f} at the end")
         return 1 if lost else 0

@@ -52,35 +52,41 @@ def bench_sweep_file(folder, robot, steps, runs, metrics=("mean_abs_motor",)):
 
 def measure(build_dir, mode, runs, steps, robot, folder, jobs=None, metrics=("mean_abs_motor",)):
     """`jobs`: runs at the same time (default: all `runs`; 0: the sweep tool's default for the mode).
-    The Measurement's `cpu`: CPU seconds of the sweep's processes and this one, per run."""
+    The Measurement's `cpu`: CPU seconds of the sweep's processes and this one, per run; `tool_cpu`: this
+    one's alone (the sweep tool's)."""
     sweep = spec.load(bench_sweep_file(folder, robot, steps, runs, metrics))
     out = tempfile.mkdtemp(prefix=f"{mode}{runs}_", dir=folder)  # fresh: a finished sweep would only resume
     sched = scheduler.Scheduler(sweep, out, build_dir, jobs=runs if jobs is None else jobs or None, mode=mode,
                                 stream=open(os.devnull, "w"))
     sched.batch_size = runs
-    cpu0 = cpu_seconds()
+    cpu0, tool0 = cpu_seconds(), cpu_seconds(children=False)
     start = time.time()
     records = sched.run()
     wall = time.time() - start
     cpu = (cpu_seconds() - cpu0) / runs
+    tool_cpu = (cpu_seconds(children=False) - tool0) / runs
     ok = [r for r in sched.runs if records[r.run_id]["status"] == "ok"]
     retries = sum(sched.attempts.values()) - len(sched.attempts)  # runs again after lost frames
     failed = len(sched.runs) - len(ok)
     m = Measurement(len(ok) * steps * 0.01 / wall, wall, loop_rate(out, ok, mode, steps), retries, failed)
-    m.cpu, m.jobs = cpu, sched.jobs
+    m.cpu, m.tool_cpu, m.jobs = cpu, tool_cpu, sched.jobs
     return m
 
 
-def cpu_seconds():
-    """CPU time of this process and of its children that ended (the sweep's processes)."""
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+def cpu_seconds(children=True):
+    """CPU time of this process and (children) of its children that ended (the sweep's processes)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    total = own.ru_utime + own.ru_stime
+    if children:
+        ended = resource.getrusage(resource.RUSAGE_CHILDREN)
+        total += ended.ru_utime + ended.ru_stime
+    return total
 
 
 class Measurement:
     def __init__(self, rate, wall, loop, retries, failed):
         self.rate, self.wall, self.loop, self.retries, self.failed = rate, wall, loop, retries, failed
-        self.cpu, self.jobs = 0.0, 0
+        self.cpu, self.tool_cpu, self.jobs = 0.0, 0.0, 0
 
     def cell(self):
         return (f"{self.rate:7.1f} ({self.wall:4.1f} s) {self.loop:6.1f} {self.retries:3d}"
