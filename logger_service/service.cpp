@@ -679,7 +679,9 @@ LoggerSummary LoggerService::record_until_stopped(const std::atomic<bool>& stop)
     // context switch per step (a tenth of a short run's CPU time). The frames wait in our readers (keep
     // all) and the server runs on meanwhile, up to its window of steps ahead of our progress.
     if (took && !stop) std::this_thread::sleep_until(woke + kTakePeriod);
-    signal_->wait(stop ? 20ms : 50ms);
+    // While a robot is not ready, look again within 5 ms (below) even if nothing rang: what readiness
+    // waits for does not always ring (a run in a worker started 50 ms late, every time).
+    signal_->wait(stop ? 20ms : readiness_due ? 5ms : 50ms);
     woke = Clock::now();
     if (discover()) readiness_due = true;
     clear_robots();
