@@ -160,6 +160,8 @@ def measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost):
         rows[key].append(m.rate)
         rows[key + "_cpu"].append(m.cpu)
         rows[key + "_tool_cpu"].append(m.tool_cpu)
+        if m.startup is not None:
+            rows[key + "_startup"].append(m.startup)
         jobs[mode] = m.jobs
         lost += [f"sweep ({mode})"] * (m.retries + m.failed)
 
@@ -192,7 +194,8 @@ def main():
                             "b2", "sweep", "bm", "many_loop", "many_whole", "many_startup", "values_one",
                             "values_many", "mw_loop", "mw_sweep", "mw_many_loop", "b1_cpu", "one_cpu",
                             "one_thread_cpu", "bm_cpu", "many_cpu", "many_thread_cpu", "sweep_container",
-                            "sweep_cpu", "sweep_container_cpu", "sweep_tool_cpu", "sweep_container_tool_cpu")}
+                            "sweep_cpu", "sweep_container_cpu", "sweep_tool_cpu", "sweep_container_tool_cpu", "sweep_startup",
+                            "sweep_container_startup")}
     b2_whole = {"rate": [], "cpu": []}
     jobs = {}
     lost = []
@@ -280,6 +283,8 @@ def main():
           f"{1e3 * med['sweep_cpu']:.0f} ms, container mode {1e3 * med['sweep_container_cpu']:.0f} ms (its processes "
           f"and the sweep tool; the tool alone {1e3 * med['sweep_tool_cpu']:.0f} and "
           f"{1e3 * med['sweep_container_tool_cpu']:.0f} ms)")
+    print(f"start-up of a sweep's run, its first log line to its first step (median): worker mode "
+          f"{med['sweep_startup']:.3f} s, container mode {med['sweep_container_startup']:.3f} s")
     if args.sweep_only:
         print(f"load average {os.getloadavg()[0]:.1f} at the end")
         return 1 if lost else 0

@@ -70,7 +70,28 @@ def measure(build_dir, mode, runs, steps, robot, folder, jobs=None, metrics=("me
     failed = len(sched.runs) - len(ok)
     m = Measurement(len(ok) * steps * 0.01 / wall, wall, loop_rate(out, ok, mode, steps), retries, failed)
     m.cpu, m.tool_cpu, m.jobs = cpu, tool_cpu, sched.jobs
+    m.startup = startup(out, ok)
     return m
+
+
+def startup(out, runs):
+    """The median start-up of the runs: from the sim_server's first line in the run's log (the run's file read,
+    its worlds about to be built) to its first step ("running in lockstep"), in seconds; None without runs."""
+    times = []
+    for run in runs:
+        with open(os.path.join(out, run.run_id, "sim_server.log")) as f:
+            lines = f.read().splitlines()
+        first = next((l for l in lines if re.match(r"\d\d:\d\d:\d\d\.\d+ ", l)), None)
+        running = next((l for l in lines if "running in lockstep" in l), None)
+        if first and running:
+            times.append(_clock_seconds(running) - _clock_seconds(first))
+    return sorted(times)[len(times) // 2] if times else None
+
+
+def _clock_seconds(line):
+    """Seconds since midnight of a log line's "HH:MM:SS.mmm" (a run's start-up does not span midnight)."""
+    h, m, s = line.split()[0].split(":")
+    return int(h) * 3600 + int(m) * 60 + float(s)
 
 
 def cpu_seconds(children=True):
@@ -86,7 +107,7 @@ def cpu_seconds(children=True):
 class Measurement:
     def __init__(self, rate, wall, loop, retries, failed):
         self.rate, self.wall, self.loop, self.retries, self.failed = rate, wall, loop, retries, failed
-        self.cpu, self.tool_cpu, self.jobs = 0.0, 0.0, 0
+        self.cpu, self.tool_cpu, self.jobs, self.startup = 0.0, 0.0, 0, None
 
     def cell(self):
         return (f"{self.rate:7.1f} ({self.wall:4.1f} s) {self.loop:6.1f} {self.retries:3d}"
