@@ -19,6 +19,7 @@ change in the machine's load hits both alike:
 The process-per-component way of the same run is shown for reference.
 
     scripts/bench_container.py [--repeat 3] [--steps 3000] [--sweep-runs 8] [--robots 50] [--kinds] [--sweep-only]
+                               [--default-metrics]
 """
 
 import argparse
@@ -154,9 +155,13 @@ def measure_sweep(args, seconds, folder, rows, b2_whole, jobs, lost):
     runs it by default (worker mode), then in container mode, each with the tool's default jobs."""
     rows["b2"].append(bound(args.build, 1, seconds, count=2, runs=max(args.sweep_runs // 2, 1), whole=b2_whole))
     for mode, key in (("worker", "sweep"), ("container", "sweep_container")):
-        m = sweep_bench.measure(args.build, mode, args.sweep_runs, args.steps, "TwoWheeled", folder, jobs=0)
+        m = sweep_bench.measure(args.build, mode, args.sweep_runs, args.steps, "TwoWheeled", folder, jobs=0,
+                                metrics=None if args.default_metrics else ("mean_abs_motor",))
         rows[key].append(m.rate)
         rows[key + "_cpu"].append(m.cpu)
+        rows[key + "_tool_cpu"].append(m.tool_cpu)
+        if m.startup is not None:
+            rows[key + "_startup"].append(m.startup)
         jobs[mode] = m.jobs
         lost += [f"sweep ({mode})"] * (m.retries + m.failed)
 
@@ -171,6 +176,8 @@ def main():
     ap.add_argument("--many-steps", type=int, default=600)
     ap.add_argument("--kinds", action="store_true", help="first the bound of every robot kind (lpz_compute_bound)")
     ap.add_argument("--sweep-only", action="store_true", help="only the sweep's cases")
+    ap.add_argument("--default-metrics", action="store_true",
+                    help="the sweep computes the sweep tool's default metrics (the four means), not only mean_abs_motor")
     ap.add_argument("--middleware-too", action="store_true",
                     help="the one-process cases also with LPZ_INPROC=0 (the middleware delivers within the process)")
     args = ap.parse_args()
@@ -187,7 +194,8 @@ def main():
                             "b2", "sweep", "bm", "many_loop", "many_whole", "many_startup", "values_one",
                             "values_many", "mw_loop", "mw_sweep", "mw_many_loop", "b1_cpu", "one_cpu",
                             "one_thread_cpu", "bm_cpu", "many_cpu", "many_thread_cpu", "sweep_container",
-                            "sweep_cpu", "sweep_container_cpu")}
+                            "sweep_cpu", "sweep_container_cpu", "sweep_tool_cpu", "sweep_container_tool_cpu", "sweep_startup",
+                            "sweep_container_startup")}
     b2_whole = {"rate": [], "cpu": []}
     jobs = {}
     lost = []
@@ -273,7 +281,10 @@ def main():
     # cores must compute per run, which depends far less on the load than wall-clock rates.
     print(f"CPU per run of the sweep (median): whole-run bound {1e3 * median(b2_whole['cpu']):.0f} ms; worker mode "
           f"{1e3 * med['sweep_cpu']:.0f} ms, container mode {1e3 * med['sweep_container_cpu']:.0f} ms (its processes "
-          f"and the sweep tool)")
+          f"and the sweep tool; the tool alone {1e3 * med['sweep_tool_cpu']:.0f} and "
+          f"{1e3 * med['sweep_container_tool_cpu']:.0f} ms)")
+    print(f"start-up of a sweep's run, its first log line to its first step (median): worker mode "
+          f"{med['sweep_startup']:.3f} s, container mode {med['sweep_container_startup']:.3f} s")
     if args.sweep_only:
         print(f"load average {os.getloadavg()[0]:.1f} at the end")
         return 1 if lost else 0
