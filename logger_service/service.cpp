@@ -82,6 +82,13 @@ void LoggerService::add_stream(std::unique_ptr<Stream> s) {
   streams_.push_back(std::move(s));
 }
 
+// An event's time where the frames carry none (DriveStatus, hold marks): step x the robot's control period.
+double LoggerService::control_period_of(const std::string& robot) const {
+  for (const Stream* s : streams_named(robot))
+    if (s->kind == "sensors") return s->control_period;
+  return 0.01;
+}
+
 const std::vector<LoggerService::Stream*>& LoggerService::streams_named(const std::string& name) const {
   static const std::vector<Stream*> none;
   const auto it = streams_named_.find(name);
@@ -107,9 +114,7 @@ bool LoggerService::discover() {
     }
     std::vector<log::DriveSpan> added;
     spans = log::merge_drive_spans(spans, log::spans_of_status(d), &added);
-    double period = 0.01;
-    for (const Stream* s : streams_named(d.robot_id))
-      if (s->kind == "sensors") period = s->control_period;
+    const double period = control_period_of(d.robot_id);
     for (const auto& a : added) {
       // Also in the database, for `lpz_log check` (DriveStatus carries no sim time: step x period).
       std::string previous_driver;
@@ -354,10 +359,7 @@ void LoggerService::note_hold(const Event& e) {
 void LoggerService::mark_hold(const std::string& robot, uint64_t incarnation, uint64_t step, bool held,
                               const std::string& why) {
   hold_marks_[{robot, incarnation}].push_back(log::HoldMark{step, held});
-  double period = 0.01;
-  for (const Stream* s : streams_named(robot))
-    if (s->kind == "sensors") period = s->control_period;
-  store_.add_event(run_, robot, step, static_cast<double>(step) * period,
+  store_.add_event(run_, robot, step, static_cast<double>(step) * control_period_of(robot),
                    held ? log::kHeldAgainEvent : log::kNotHeldEvent, why, incarnation);
 }
 

@@ -86,6 +86,7 @@ class LoggerService {
   void open_streams();
   bool cleared(const Stream& s) const;
   void open_reader(Stream& s);
+  double control_period_of(const std::string& robot) const;
   void note_hold(const Event& e);
   void mark_hold(const std::string& robot, uint64_t incarnation, uint64_t step, bool held, const std::string& why);
   bool discover_scene();

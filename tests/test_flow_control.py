@@ -101,7 +101,8 @@ class LoggerStall(ProcessTest):
                             "('not_held', 'held_again') order by rowid").fetchall()
         con.close()
         self.assertEqual([k for k, _ in marks], ["not_held", "held_again"], marks)
-        lost = [k for k in range(steps[0], STEPS) if k not in set(steps)]
+        have = set(steps)
+        lost = [k for k in range(steps[0], STEPS) if k not in have]
         self.assertTrue(all(marks[0][1] <= k < marks[1][1] for k in lost), (marks, lost[:3], lost[-3:]))
         r = subprocess.run([LPZ_LOG, "check", "--db", db], capture_output=True, text=True)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)

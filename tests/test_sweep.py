@@ -480,6 +480,15 @@ class Metrics(SweepTest):
         for column in metrics.columns(doc["metrics"]):
             self.assertEqual(metrics.format_value(values[column]), row[column], column)
         self.assertEqual(metrics.compute(db, config, ["mean_abs_motor"])["mean_abs_motor"], values["mean_abs_motor"])
+        # The columns read in part are those of a whole read, value for value (the table above was computed
+        # by the same code, so it alone would not tell).
+        for kind, name, keep in (("internals", "sox0", metrics._model_channel),
+                                 ("pose", metrics.primary_ids(config)[0], lambda c: c in ("vx", "vy"))):
+            part, whole = recording.read_source(db, kind, name, keep), recording.read_source(db, kind, name)
+            self.assertTrue(part.names and set(part.names) < set(whole.names), (kind, part.names))
+            columns = [whole.names.index(c) for c in part.names]
+            np.testing.assert_array_equal(part.steps, whole.steps)
+            np.testing.assert_array_equal(part.values, whole.values[:, columns])
         with sqlite3.connect(db) as con:
             con.execute('delete from "internals_sox0" where step = 7')
         with self.assertRaisesRegex(metrics.IncompleteRecording, r"internals sox0 has 299 of 300 frames "
@@ -488,7 +497,7 @@ class Metrics(SweepTest):
         with sqlite3.connect(db) as con:  # 300 frames again, but step 9 twice and no step 8
             con.execute('update "internals_sox0" set step = 7 where step = 8')
             con.execute('insert into "internals_sox0" select * from "internals_sox0" where step = 9')
-        with self.assertRaisesRegex(metrics.IncompleteRecording, r"missing steps 8\)"):
+        with self.assertRaisesRegex(metrics.IncompleteRecording, r"missing steps 8; steps recorded twice 9\)"):
             metrics.compute(db, config, ["mean_abs_motor"])
 
     def test_steps_counted_in_sqlite(self):

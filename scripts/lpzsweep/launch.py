@@ -127,7 +127,6 @@ class ProcessSet(RunLogs):
                 p.wait()
 
 
-
 def agent_log(text, agent_id):
     """One agent's lines of a shared agent process's log: its own ("[id]") and the process's that name it."""
     own = f"[{agent_id}]"
@@ -283,4 +282,3 @@ class WorkerRun(RunLogs):
         """Ends the run by ending its worker (which then takes no more runs)."""
         self.worker.kill()
         self._done()
-

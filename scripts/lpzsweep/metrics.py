@@ -103,8 +103,13 @@ def check_complete(series, config, robot, agent):
 
 def _expect(kind, name, got, expected):
     if not np.array_equal(got, expected):
+        def listed(steps):
+            return f"{', '.join(map(str, steps[:5]))}{' ...' if len(steps) > 5 else ''}"
         missing = np.setdiff1d(expected, got)
-        where = f"missing steps {', '.join(map(str, missing[:5]))}{' ...' if len(missing) > 5 else ''}"
+        values, counts = np.unique(got, return_counts=True)
+        doubled = values[counts > 1]
+        where = "; ".join(([f"missing steps {listed(missing)}"] if len(missing) else []) +
+                          ([f"steps recorded twice {listed(doubled)}"] if len(doubled) else [])) or "steps out of order"
         raise IncompleteRecording(f"recording incomplete: {kind} {name} has {len(got)} of {len(expected)} "
                                   f"frames ({where})")
 
@@ -162,8 +167,12 @@ class Series:
 
     def __init__(self, db, robot, agent, entry, sensor_values=True):
         self._db = connect(db)  # one connection for all of its reads
-        sensors = read_source(self._db, "sensors", robot, keep=None if sensor_values else _no_channel)
-        motors = read_source(self._db, "motors", robot)
+        try:
+            sensors = read_source(self._db, "sensors", robot, keep=None if sensor_values else _no_channel)
+            motors = read_source(self._db, "motors", robot)
+        except BaseException:
+            self.close()
+            raise
         if sensors is None or motors is None or not len(sensors.steps) or not len(motors.steps):
             self.close()
             raise MetricError(f"the recording {db} has no sensor or motor frames of robot '{robot}'")

@@ -171,6 +171,7 @@ class Scheduler:
                 if not ended:
                     wait_for_news(running, POLL)
         finally:
+            self.write_table()  # every finished run, also when interrupted (first: the clean-up may fail)
             for unit in running:  # interrupted: those runs stay unfinished, resume reruns them
                 unit.procs.kill()
                 if unit.domain:
@@ -180,7 +181,6 @@ class Scheduler:
                 if worker.exited() == 0:
                     os.remove(worker.log_path)
             self.workers, self.idle = [], []
-            self.write_table()  # every finished run, also when interrupted
         progress.show(*self._counts(), 0, 0, force=True)
         try:
             os.rmdir(self.scratch)  # only if empty: scratch of the batches
