@@ -29,5 +29,6 @@ function lpzDecodeFrame(buffer, owners) {
     }
     at += 4 * (poses + sensors);
   }
+  if (at !== buffer.byteLength) throw new Error('frame message has ' + (buffer.byteLength - at) + ' bytes after its entries');
   return frame;
 }
