@@ -76,7 +76,7 @@ void FrameEncoder::add(uint32_t owner, const std::vector<double>& poses, const s
   ++entries_;
 }
 
-std::string FrameEncoder::take() {
+std::string FrameEncoder::take() && {
   std::memcpy(bytes_.data() + 24, &entries_, 4);
   return std::move(bytes_);
 }

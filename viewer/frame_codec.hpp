@@ -29,12 +29,12 @@ namespace lpz::viewer {
 inline constexpr char kFrameMagic[4] = {'L', 'P', 'Z', 'F'};
 inline constexpr std::size_t kFrameHeaderBytes = 28;
 
-// Builds one frame's message: the header, then add() per owner, then take().
+// Builds one frame's message: the header, then add() per owner, then std::move(encoder).take().
 class FrameEncoder {
  public:
   FrameEncoder(uint64_t step, double sim_time, uint32_t owner_count);
   void add(uint32_t owner, const std::vector<double>& poses, const std::vector<double>& sensors);
-  std::string take();
+  std::string take() &&;  // once: the message leaves the encoder
 
  private:
   std::string bytes_;

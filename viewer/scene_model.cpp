@@ -268,7 +268,7 @@ std::string SceneModel::encode_frame() const {
       if (auto s = samples_.find("sensors:" + owner); s != samples_.end()) sensors = &s->second.values;
     if (!poses->empty() || !sensors->empty()) frame.add(i, *poses, *sensors);
   }
-  return frame.take();
+  return std::move(frame).take();
 }
 
 std::shared_ptr<const std::string> SceneModel::frame_since(uint64_t& cursor) const {

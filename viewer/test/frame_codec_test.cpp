@@ -12,6 +12,23 @@ namespace {
 
 std::vector<float> as_floats(const std::vector<double>& values) { return {values.begin(), values.end()}; }
 
+// The layout of docs/viewer.md, byte for byte (the page's and other clients' decoders rely on it, not on ours).
+TEST(FrameCodec, TheLayoutIsTheDocumentedOne) {
+  FrameEncoder encoder(0x0102030405060708ull, 0.5, 3);
+  encoder.add(2, {1.0}, {-2.0});
+  const std::string bytes = std::move(encoder).take();
+  const unsigned char expected[] = {
+      'L', 'P', 'Z', 'F',                              // magic
+      3, 0, 0, 0,                                      // owner table length
+      8, 7, 6, 5, 4, 3, 2, 1,                          // step, little-endian
+      0, 0, 0, 0, 0, 0, 0xE0, 0x3F,                    // sim time 0.5 (float64)
+      1, 0, 0, 0,                                      // entries
+      2, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0,              // owner 2, P = 1, S = 1
+      0, 0, 0x80, 0x3F, 0, 0, 0, 0xC0};                // 1.0f, -2.0f
+  ASSERT_EQ(bytes.size(), sizeof expected);
+  EXPECT_EQ(std::memcmp(bytes.data(), expected, sizeof expected), 0);
+}
+
 TEST(FrameCodec, RoundTripKeepsStepTimeOwnersAndFloat32Values) {
   const std::vector<double> poses = {1.25, -2.5, 0.1, 0, 0, 0.7071067811865476, 0.7071067811865476,
                                      3.0,  4.0,  0.5, 0, 0, 0, 1};
@@ -19,7 +36,7 @@ TEST(FrameCodec, RoundTripKeepsStepTimeOwnersAndFloat32Values) {
   FrameEncoder encoder(12345678901ull, 123456.789, 3);
   encoder.add(2, poses, sensors);
   encoder.add(0, {5, 6, 7, 0, 0, 0, 1}, {});
-  const std::string bytes = encoder.take();
+  const std::string bytes = std::move(encoder).take();
   EXPECT_EQ(bytes.size(), kFrameHeaderBytes + 12 + 4 * 16 + 12 + 4 * 7);
   EXPECT_EQ(bytes.size() % 4, 0u) << "a page lays Float32Arrays over the message";
 
@@ -48,7 +65,7 @@ TEST(FrameCodec, RoundTripKeepsStepTimeOwnersAndFloat32Values) {
 TEST(FrameCodec, ABadMessageIsNamedNotRead) {
   FrameEncoder encoder(1, 0.01, 1);
   encoder.add(0, {1, 2, 3, 0, 0, 0, 1}, {0.5});
-  const std::string good = encoder.take();
+  const std::string good = std::move(encoder).take();
   EXPECT_NO_THROW(decode_frame(good));
 
   auto message_of = [](const std::string& bytes) {
