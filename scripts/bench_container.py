@@ -283,8 +283,10 @@ def main():
           f"{1e3 * med['sweep_cpu']:.0f} ms, container mode {1e3 * med['sweep_container_cpu']:.0f} ms (its processes "
           f"and the sweep tool; the tool alone {1e3 * med['sweep_tool_cpu']:.0f} and "
           f"{1e3 * med['sweep_container_tool_cpu']:.0f} ms)")
+    def seconds(key):  # none measured (no run's log held both lines): not 0 s
+        return f"{med[key]:.3f} s" if rows.get(key) else "n/a"
     print(f"start-up of a sweep's run, its first log line to its first step (median): worker mode "
-          f"{med['sweep_startup']:.3f} s, container mode {med['sweep_container_startup']:.3f} s")
+          f"{seconds('sweep_startup')}, container mode {seconds('sweep_container_startup')}")
     if args.sweep_only:
         print(f"load average {os.getloadavg()[0]:.1f} at the end")
         return 1 if lost else 0

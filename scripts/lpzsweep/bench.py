@@ -14,6 +14,7 @@ import os
 import re
 import resource
 import shutil
+import statistics
 import sys
 import tempfile
 import time
@@ -85,7 +86,7 @@ def startup(out, runs):
         running = next((l for l in lines if "running in lockstep" in l), None)
         if first and running:
             times.append(_clock_seconds(running) - _clock_seconds(first))
-    return sorted(times)[len(times) // 2] if times else None
+    return statistics.median(times) if times else None
 
 
 def _clock_seconds(line):

@@ -110,11 +110,8 @@ def _quote(name):
 
 
 def source_names(db):
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    try:
+    with _connection(db) as con:
         return con.execute("select kind, name from sources order by id").fetchall()
-    finally:
-        con.close()
 
 
 def split(batch_db, run_db, renames, config_yaml, name):
