@@ -4,15 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "frame_codec.hpp"
+#include "frame_json.hpp"
 
 namespace lpz::viewer {
 namespace {
 
-// The model's newest frame, decoded as a client would (null when there is none newer).
-json frame_json(const SceneModel& model, uint64_t& cursor) {
-  auto bytes = model.frame_since(cursor);
-  return bytes ? frame_to_json(decode_frame(*bytes), model.frame_owners()) : json();
-}
+using test::frame_json;
 
 RobotDescription robot(const std::string& id) {
   RobotDescription d;
